@@ -121,6 +121,35 @@ TEST(ExPostLoss, GradientsMatchCentralDifferences) {
   }
 }
 
+TEST(ExPostLoss, CycleThroughLatentsIsTheExactGradient) {
+  // With the borrowed latents' gradient passed on, the gradient is that of
+  // the loss value itself (what NLopt's line searches assume).
+  ExPostLossWeights w;
+  w.reconstruction = 0.5;
+  w.cycle = 1.2;
+  w.cycle_through_latents = true;
+  for (int dof : {4, 6}) {
+    const LossProblem prob(dof);
+    ExPostLossWorkspace<double> ws;
+    Vec<double> grad = Vec<double>::Zero(prob.inn.num_params());
+    expost_loss<double>(prob.inn, prob.theta, prob.pose, w, ws, grad.data(), &prob.arm);
+    const auto value = [&](const Eigen::VectorXd& p) {
+      Inn<double> copy = prob.inn;
+      copy.params() = p;
+      ExPostLossWorkspace<double> wsc;
+      return expost_loss<double>(copy, prob.theta, prob.pose, w, wsc, nullptr, &prob.arm).total;
+    };
+    const auto check = check_gradient(value, prob.inn.params(), grad, 1e-4, 1e-4, 1500);
+    EXPECT_LT(check.max_relative_error, 1e-6) << "dof " << dof << ": " << check.report();
+    // The stop-gradient recipe differs from it: the flag is live.
+    ExPostLossWeights held = w;
+    held.cycle_through_latents = false;
+    Vec<double> grad_held = Vec<double>::Zero(prob.inn.num_params());
+    expost_loss<double>(prob.inn, prob.theta, prob.pose, held, ws, grad_held.data(), &prob.arm);
+    EXPECT_GT((grad - grad_held).norm(), 1e-6 * grad.norm());
+  }
+}
+
 TEST(ExPostLoss, RejectsMismatchedSizes) {
   const LossProblem prob(4);
   ExPostLossWorkspace<double> ws;

@@ -7,12 +7,14 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 
 #include "gradient_checker.hpp"
 #include "innik/dataset.hpp"
+#include "row_quadratic.hpp"
 #include "tiny_training_data.hpp"
 #include "innik/losses.hpp"
 #include "innik/train.hpp"
@@ -316,6 +318,83 @@ TEST(NloptObjectiveTest, RunNloptReportsResultsAndExceptions) {
   EXPECT_THAT(t.message, HasSubstr("boom"));
   EXPECT_TRUE(t.fatal);
   EXPECT_FALSE(r.fatal);
+}
+
+
+TEST(NloptOptimizerTest, ARoundMinimisesItsChunkWithExactGradients) {
+  // N = 1000 rows, chunk 1000: the round's minimiser is the rows' mean.
+  innik::testing::RowQuadratic f(5, 1000);
+  NloptOptions o;
+  o.batch = 0;
+  o.max_evaluations = 200;
+  o.ftol_rel = 1e-12;
+  NloptOptimizer opt(o, 5, 100);
+  EXPECT_EQ(opt.name(), "nlopt:lbfgs");
+  const EpochOutcome out = opt.run_epoch(f, EpochControl{});
+  EXPECT_TRUE(out.complete) << out.message;
+  EXPECT_TRUE(f.any_exact);  // line searches get the exact gradient
+  EXPECT_TRUE(out.end == TrainTermination::kConvergedFtol ||
+              out.end == TrainTermination::kConverged ||
+              out.end == TrainTermination::kConvergedXtol)
+      << train_termination_name(out.end) << ": " << out.message;
+  EXPECT_EQ(out.samples, out.steps * 1000);
+  const Eigen::VectorXd target = f.minimiser();
+  for (int j = 0; j < 5; ++j) EXPECT_NEAR(f.params()[j], target[j], 1e-5) << j;
+  EXPECT_NO_THROW(opt.load_state(opt.save_state()));
+  OptimizerState junk;
+  junk.values["x"] = "1";
+  EXPECT_THROW(opt.load_state(junk), std::invalid_argument);
+}
+
+// An objective whose every value is NaN: nothing to continue from.
+class NanObjective final : public TrainingObjective {
+ public:
+  Vec<float>& params() override { return p_; }
+  Eigen::Index num_samples() const override { return 10; }
+  double loss(const std::int64_t*, Eigen::Index, std::uint64_t, std::int64_t, bool,
+              float*) override {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+
+ private:
+  Vec<float> p_ = Vec<float>::Ones(3);
+};
+
+TEST(NloptOptimizerTest, ResultCodesMapToTerminations) {
+  innik::testing::RowQuadratic f(5, 1000);
+  NloptOptions capped;
+  capped.batch = 300;
+  capped.max_evaluations = 2;  // L-BFGS solves this quadratic in 3
+  const EpochOutcome out = NloptOptimizer(capped, 5, 100).run_epoch(f, EpochControl{});
+  EXPECT_TRUE(out.complete);
+  EXPECT_EQ(out.end, TrainTermination::kMaxEvaluations) << out.message;
+  EXPECT_EQ(out.steps, 2);
+  EXPECT_EQ(out.samples, 600);
+
+  std::atomic<bool> stop{true};
+  EpochControl c;
+  c.stop = &stop;
+  const EpochOutcome stopped = NloptOptimizer(capped, 5, 100).run_epoch(f, c);
+  EXPECT_FALSE(stopped.complete);
+  EXPECT_EQ(stopped.end, TrainTermination::kForcedStop) << stopped.message;
+
+  NanObjective nan;
+  const EpochOutcome failed = NloptOptimizer(capped, 3, 100).run_epoch(nan, EpochControl{});
+  EXPECT_FALSE(failed.complete);
+  EXPECT_EQ(failed.end, TrainTermination::kFailure) << failed.message;
+  EXPECT_THAT(failed.message, HasSubstr("no finite objective value"));
+  EXPECT_EQ(nan.params(), Vec<float>::Ones(3));  // left as it was
+}
+
+TEST(NloptTrain, TheCycleTermTrainsWithItsExactGradient) {
+  Inn<float> inn(tiny_config());
+  TrainOptions o = nlopt_options(1, 40);
+  o.weights.cycle = 1;
+  const TrainSummary s = train(inn, robot(), data(), o);
+  ASSERT_EQ(s.history.size(), 1u) << s.message;
+  EXPECT_NE(s.termination, TrainTermination::kFailure) << s.message;
+  EXPECT_GT(s.history[0].val_parts.cycle, 0);
+  EXPECT_LT(s.history[0].val_loss, 0.5 * s.initial_val_loss) << s.message;
 }
 
 }  // namespace

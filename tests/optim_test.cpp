@@ -3,15 +3,22 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include "row_quadratic.hpp"
 
 namespace innik {
 namespace {
+
+using innik::testing::RowQuadratic;
 
 using ::testing::HasSubstr;
 
@@ -307,6 +314,112 @@ TEST(LearningRate, UnknownScheduleNameThrows) {
       EXPECT_THAT(e.what(), HasSubstr(std::string("'") + bad + "'"));
     }
   }
+}
+
+
+TEST(AdamOptimizer, AnEpochIsOnePassOfMinibatches) {
+  RowQuadratic f(3, 1000);
+  LrScheduleOptions s;
+  s.kind = LrSchedule::kConstant;
+  s.lr = 0.05;
+  AdamOptimizer adam(3, AdamOptions{}, s, 64, 15);
+  EpochControl c;
+  const EpochOutcome out = adam.run_epoch(f, c);
+  EXPECT_TRUE(out.complete);
+  EXPECT_EQ(out.end, TrainTermination::kEpochsDone);
+  EXPECT_EQ(out.steps, 15);  // 1000 / 64, the short last batch dropped
+  EXPECT_EQ(out.samples, 15 * 64);
+  EXPECT_EQ(f.calls, 15);
+  EXPECT_FALSE(f.any_exact);
+  EXPECT_GT(out.train_loss, 0);
+  for (int e = 1; e < 60; ++e) {
+    c.epoch = e;
+    c.step = 15 * e;
+    adam.run_epoch(f, c);
+  }
+  const Eigen::VectorXd target = f.minimiser();
+  for (int j = 0; j < 3; ++j) EXPECT_NEAR(f.params()[j], target[j], 0.03) << j;
+}
+
+TEST(AdamOptimizer, AnInterruptedEpochContinuesBitForBitFromItsState) {
+  LrScheduleOptions s;
+  s.lr = 0.01;
+  RowQuadratic straight(4, 500);
+  AdamOptimizer a(4, AdamOptions{}, s, 50, 30);
+  EpochControl c;
+  a.run_epoch(straight, c);
+  c.epoch = 1;
+  c.step = 10;
+  a.run_epoch(straight, c);
+
+  RowQuadratic cut(4, 500);
+  AdamOptimizer b(4, AdamOptions{}, s, 50, 30);
+  std::atomic<bool> stop{false};
+  EpochControl c0;
+  int steps = 0;
+  c0.stop = &stop;
+  c0.after_step = [&] {
+    if (++steps == 3) stop = true;  // stops after the 4th step (the flag is read first)
+  };
+  b.run_epoch(cut, c0);
+  c0.after_step = nullptr;
+  stop = false;
+  c0.step = 4;
+  b.run_epoch(cut, c0);  // finishes epoch 0
+  // A fresh optimiser from b's state mid-epoch 1 goes on like b would.
+  c0.epoch = 1;
+  c0.step = 10;
+  stop = true;
+  const EpochOutcome part = b.run_epoch(cut, c0);
+  EXPECT_FALSE(part.complete);
+  EXPECT_EQ(part.end, TrainTermination::kStopped);
+  EXPECT_EQ(part.steps, 1);
+  AdamOptimizer resumed(4, AdamOptions{}, s, 50, 30);
+  resumed.load_state(b.save_state());
+  stop = false;
+  c0.step = 11;
+  const EpochOutcome rest = resumed.run_epoch(cut, c0);
+  EXPECT_TRUE(rest.complete);
+  EXPECT_EQ(rest.steps, 9);
+  EXPECT_EQ(resumed.adam().steps(), 20);
+  for (int j = 0; j < 4; ++j) EXPECT_EQ(cut.params()[j], straight.params()[j]) << j;
+}
+
+TEST(AdamOptimizer, RefusesAStateItDidNotWrite) {
+  AdamOptimizer a(3, AdamOptions{}, LrScheduleOptions{}, 10, 100);
+  const OptimizerState good = a.save_state();
+  OptimizerState wrong_size = good;
+  wrong_size.tensors["m"] = Vec<double>::Zero(4);
+  OptimizerState missing = good;
+  missing.values.erase("next_batch");
+  OptimizerState negative = good;
+  negative.values["steps"] = "-1";
+  OptimizerState garbage = good;
+  garbage.values["loss_sum"] = "nan";
+  for (const auto& [state, word] :
+       std::vector<std::pair<OptimizerState, std::string>>{
+           {wrong_size, "wrong size"}, {missing, "next_batch"}, {negative, "steps"},
+           {garbage, "loss_sum"}}) {
+    try {
+      a.load_state(state);
+      ADD_FAILURE() << "accepted a bad state (" << word << ")";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_THAT(e.what(), HasSubstr(word));
+    }
+  }
+  EXPECT_NO_THROW(a.load_state(good));
+  EXPECT_THROW(AdamOptimizer(3, AdamOptions{}, LrScheduleOptions{}, 0, 10), std::invalid_argument);
+}
+
+TEST(TrainTerminationNames, EveryValueHasItsOwnName) {
+  std::vector<std::string> names;
+  for (int t = 0; t <= static_cast<int>(TrainTermination::kFailure); ++t) {
+    names.push_back(train_termination_name(static_cast<TrainTermination>(t)));
+    EXPECT_NE(names.back(), "?");
+  }
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(std::unique(names.begin(), names.end()), names.end());
+  EXPECT_EQ(std::string(train_termination_name(TrainTermination::kNoProgress)), "no-progress");
 }
 
 }  // namespace

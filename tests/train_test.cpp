@@ -571,6 +571,97 @@ TEST(Train, NonFiniteLastStepIsNotReportedAsEpochsDone) {
   }
 }
 
+// A user's own optimiser, driven by train() through the interface: full
+// gradient descent over consecutive blocks of 400 rows, 40 steps an epoch.
+class BlockGradientDescent final : public Optimizer {
+ public:
+  explicit BlockGradientDescent(double lr) : lr_(lr) {}
+  std::string name() const override { return "block-gd"; }
+  EpochOutcome run_epoch(TrainingObjective& f, const EpochControl& c) override {
+    EpochOutcome out;
+    std::vector<std::int64_t> rows(400);
+    Vec<float> grad(f.params().size());
+    double sum = 0;
+    for (int k = 0; k < 40; ++k) {
+      for (int r = 0; r < 400; ++r) rows[r] = (std::int64_t{k} * 400 + r) % f.num_samples();
+      grad.setZero();
+      sum += f.loss(rows.data(), 400, 77, c.step + k, false, grad.data());
+      f.params() -= float(lr_) * grad;
+      ++out.steps;
+      out.samples += 400;
+      ++calls_;
+    }
+    out.complete = true;
+    out.end = TrainTermination::kEpochsDone;
+    out.train_loss = sum / 40;
+    return out;
+  }
+  double learning_rate_at(std::int64_t) const override { return lr_; }
+  OptimizerState save_state() const override {
+    OptimizerState s;
+    s.values["calls"] = std::to_string(calls_);
+    return s;
+  }
+  void load_state(const OptimizerState& s) override { calls_ = std::stoll(s.values.at("calls")); }
+  std::int64_t calls() const { return calls_; }
+
+ private:
+  double lr_;
+  std::int64_t calls_ = 0;
+};
+
+TEST(Train, DrivesAnyOptimizerThroughTheInterface) {
+  Inn<float> inn(tiny_config());
+  TrainOptions o = tiny_options(1);
+  TempFile ckpt("custom");
+  o.checkpoint_path = ckpt.path();
+  auto gd = std::make_shared<BlockGradientDescent>(0.05);
+  auto adam = std::make_shared<AdamOptimizer>(inn.num_params(), o.adam, o.schedule, o.batch, 80);
+  const TrainSummary s = train(inn, robot(), data(), o, {{gd, 2}, {adam, 1}});
+  ASSERT_EQ(s.termination, TrainTermination::kEpochsDone) << s.message;
+  ASSERT_EQ(s.history.size(), 3u);
+  EXPECT_EQ(gd->calls(), 80);
+  EXPECT_EQ(s.history[0].step, 40);
+  EXPECT_EQ(s.history[1].step, 80);
+  EXPECT_EQ(s.history[2].step, 160);     // Adam's 80 batches of 200
+  EXPECT_EQ(s.history[0].lr, 0.05);      // the optimiser reports its rate
+  EXPECT_EQ(s.samples_seen, 80 * 400 + kTrainSize);
+  EXPECT_LT(s.history[1].val_loss, 0.5 * s.initial_val_loss);
+  EXPECT_LT(s.history[2].val_loss, s.history[1].val_loss);
+  // The checkpoint names its phases: another plan does not resume from it.
+  TrainOptions again = o;
+  again.resume_from = ckpt.path();
+  Inn<float> other(tiny_config());
+  const Vec<float> before = other.params();
+  try {
+    train(other, robot(), data(), again, {{std::make_shared<BlockGradientDescent>(0.05), 3}});
+    FAIL() << "resumed with other phases";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("block-gd"));
+  }
+  EXPECT_TRUE(same_bits(other.params(), before));
+  EXPECT_THROW(train(other, robot(), data(), o, {}), std::invalid_argument);
+  EXPECT_THROW(train(other, robot(), data(), o, {{gd, 0}}), std::invalid_argument);
+}
+
+TEST(Train, ATimeBudgetReportsThePartialEpoch) {
+  Inn<float> inn(tiny_config());
+  // Batches of 20: 800 steps an epoch, several times the budget, so that it
+  // runs out inside the first epoch.
+  TrainOptions o = tiny_options(3);
+  o.batch = 20;
+  o.max_seconds = 0.3;
+  const TrainSummary s = train(inn, robot(), data(), o);
+  ASSERT_EQ(s.termination, TrainTermination::kTimeBudget) << s.message;
+  ASSERT_FALSE(s.history.empty());
+  const EpochReport& last = s.history.back();
+  EXPECT_TRUE(last.partial);
+  EXPECT_EQ(last.step, s.steps);          // measures the weights the run ended with
+  EXPECT_LT(last.val_loss, s.initial_val_loss);
+  for (std::size_t i = 0; i + 1 < s.history.size(); ++i) EXPECT_FALSE(s.history[i].partial);
+  EXPECT_THAT(to_json(s), HasSubstr("\"partial\":true"));
+}
+
 TEST(Train, JsonOfOptionsAndSummary) {
   TrainOptions o = tiny_options(3);
   const std::string oj = to_json(o);

@@ -25,6 +25,7 @@ LossParts expost_loss(const Inn<T>& inn, const ConstRowMatRef<T>& theta,
     ws.cycle_in.resize(B, n);
     ws.cycle_out.resize(B, n);
     ws.d_cycle.resize(B, n);
+    ws.d_cycle_in.resize(B, n);
     ws.out.resize(B, n);
     ws.d_out.resize(B, n);
     ws.recon_in.resize(B, n);
@@ -87,7 +88,15 @@ LossParts expost_loss(const Inn<T>& inn, const ConstRowMatRef<T>& theta,
       }
     }
     parts.cycle = sum / double(B);
-    if (grad) inn.backward_inverse(ws.d_cycle, ws.cycle, grad, nullptr);
+    if (grad && w.cycle_through_latents) {
+      // Row i borrowed row σ(i)'s latents: their gradient goes back there.
+      RowMatRef<T> d_in(ws.d_cycle_in);
+      inn.backward_inverse(ws.d_cycle, ws.cycle, grad, &d_in);
+      ws.d_out.bottomRightCorner(B - 1, d) += ws.d_cycle_in.topRightCorner(B - 1, d);
+      ws.d_out.topRightCorner(1, d) += ws.d_cycle_in.bottomRightCorner(1, d);
+    } else if (grad) {
+      inn.backward_inverse(ws.d_cycle, ws.cycle, grad, nullptr);
+    }
   }
   parts.total = w.supervised * parts.supervised + w.latent * parts.latent +
                 w.reconstruction * parts.reconstruction + w.log_det * parts.log_det +

@@ -3,9 +3,12 @@
 #include <nlopt.hpp>
 #include <algorithm>
 #include <new>
+#include <numeric>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
+
+#include "innik/random.hpp"
 
 namespace innik {
 namespace {
@@ -225,7 +228,10 @@ NloptRunResult run_nlopt(NloptObjective<T>& objective, const NloptOptions& o,
   } else {
     objective.params() = start;
     result.value = HUGE_VAL;
-    if (result.status == NloptStatus::kFailure) result.fatal = true;
+    // Whatever NLopt said (LD_LBFGS reports success on a NaN start), there
+    // is no point to continue from.
+    result.status = NloptStatus::kFailure;
+    result.fatal = true;
     msg << "; no finite objective value";
   }
   result.message = msg.str();
@@ -236,5 +242,96 @@ template NloptRunResult run_nlopt<float>(NloptObjective<float>&, const NloptOpti
                                          const std::atomic<bool>*);
 template NloptRunResult run_nlopt<double>(NloptObjective<double>&, const NloptOptions&, double,
                                           const std::atomic<bool>*);
+
+namespace {
+
+// Round r draws from kNloptNoiseStream + r·2^32 + row: the same noise at
+// every evaluation of the round, so its objective is deterministic.
+constexpr std::uint64_t kNloptNoiseStream = 1ULL << 41;
+
+TrainTermination termination_of(const NloptRunResult& r) {
+  switch (r.status) {
+    case NloptStatus::kSuccess:
+    case NloptStatus::kStopvalReached: return TrainTermination::kConverged;
+    case NloptStatus::kFtolReached: return TrainTermination::kConvergedFtol;
+    case NloptStatus::kXtolReached: return TrainTermination::kConvergedXtol;
+    case NloptStatus::kMaxEvaluations: return TrainTermination::kMaxEvaluations;
+    case NloptStatus::kMaxTime: return TrainTermination::kMaxTime;
+    case NloptStatus::kRoundoffLimited: return TrainTermination::kRoundoffLimited;
+    case NloptStatus::kForcedStop: return TrainTermination::kForcedStop;
+    case NloptStatus::kFailure:
+      return r.fatal ? TrainTermination::kFailure : TrainTermination::kNoProgress;
+  }
+  return TrainTermination::kFailure;
+}
+
+}  // namespace
+
+NloptOptimizer::NloptOptimizer(const NloptOptions& options, Eigen::Index num_params,
+                               int sub_batch)
+    : options_(options), sub_batch_(sub_batch), sub_grad_(num_params) {
+  std::string why;
+  if (!options.is_valid(&why)) throw std::invalid_argument(why);
+  check_nlopt_size(options.algorithm, num_params);
+  if (sub_batch < 1) {
+    throw std::invalid_argument("batch: must be >= 1, got " + std::to_string(sub_batch));
+  }
+}
+
+std::string NloptOptimizer::name() const {
+  return std::string("nlopt:") + nlopt_algorithm_name(options_.algorithm);
+}
+
+void NloptOptimizer::load_state(const OptimizerState& state) {
+  if (!state.tensors.empty() || !state.values.empty()) {
+    throw std::invalid_argument("nlopt state: expected none (NLopt keeps no state between rounds)");
+  }
+}
+
+EpochOutcome NloptOptimizer::run_epoch(TrainingObjective& objective, const EpochControl& c) {
+  const Eigen::Index N = objective.num_samples();
+  if (N < 1) throw std::invalid_argument("nlopt: the training split is empty");
+  const Eigen::Index chunk =
+      options_.batch == 0 ? N : std::min<Eigen::Index>(options_.batch, N);
+  if (static_cast<Eigen::Index>(order_.size()) != N || order_seed_ != c.seed) {
+    order_.resize(static_cast<std::size_t>(N));
+    std::iota(order_.begin(), order_.end(), 0);
+    Rng shuffle(derive_seed(c.seed, 900000));
+    for (Eigen::Index i = N - 1; i > 0; --i) {
+      std::swap(order_[i], order_[shuffle.uniform_int(static_cast<std::uint64_t>(i) + 1)]);
+    }
+    order_seed_ = c.seed;
+  }
+  rows_.resize(static_cast<std::size_t>(chunk));
+  const std::int64_t round = c.phase_epoch;
+  for (Eigen::Index r = 0; r < chunk; ++r) rows_[r] = order_[(round * chunk + r) % N];
+  // Sub-batches of at least 4096 rows: GEMM efficiency, bounded memory.
+  const Eigen::Index sub =
+      std::min<Eigen::Index>(chunk, std::max<Eigen::Index>(sub_batch_, 4096));
+  const std::uint64_t noise = kNloptNoiseStream + (static_cast<std::uint64_t>(round) << 32);
+  NloptObjective<float> f(objective.params(), [&](float* g) {
+    double total = 0;
+    for (Eigen::Index start = 0; start < chunk; start += sub) {
+      const Eigen::Index b = std::min<Eigen::Index>(sub, chunk - start);
+      if (g) sub_grad_.setZero();
+      const double loss = objective.loss(rows_.data() + start, b,
+                                         noise + static_cast<std::uint64_t>(start), c.step, true,
+                                         g ? sub_grad_.data() : nullptr);
+      const double w = double(b) / double(chunk);
+      total += w * loss;
+      if (g) Eigen::Map<Vec<float>>(g, sub_grad_.size()) += static_cast<float>(w) * sub_grad_;
+    }
+    return total;
+  });
+  const NloptRunResult result = run_nlopt(f, options_, c.seconds_left, c.stop);
+  EpochOutcome out;
+  out.end = termination_of(result);
+  out.complete = out.end != TrainTermination::kForcedStop && out.end != TrainTermination::kFailure;
+  out.train_loss = result.value;
+  out.steps = result.evaluations;
+  out.samples = result.evaluations * chunk;
+  out.message = result.message;
+  return out;
+}
 
 }  // namespace innik

@@ -46,7 +46,8 @@ nlohmann::json report_json(const EpochReport& r) {
           {"val_backward", r.val_parts.backward},
           {"lr", r.lr},
           {"seconds", r.seconds},
-          {"samples_per_second", r.samples_per_second}};
+          {"samples_per_second", r.samples_per_second},
+          {"partial", r.partial}};
 }
 
 EpochReport report_from_json(const nlohmann::json& j) {
@@ -65,15 +66,15 @@ EpochReport report_from_json(const nlohmann::json& j) {
   r.lr = j.at("lr");
   r.seconds = j.at("seconds");
   r.samples_per_second = j.at("samples_per_second");
+  r.partial = j.value("partial", false);
   return r;
 }
 
-// Where a run stands: enough to continue it bit for bit.
+// Where a run stands between epochs; the optimisers keep their own position
+// within an epoch (OptimizerState).
 struct Progress {
-  int epoch = 0;                 // current epoch, 0-based
-  std::int64_t batch = 0;        // next batch within it
+  int epoch = 0;                 // epochs done, over all phases
   std::int64_t step = 0;
-  double epoch_loss_sum = 0;     // over the epoch's batches so far
   std::int64_t samples_seen = 0;
   double seconds_before = 0;     // wall time of earlier sessions
   std::vector<EpochReport> history;
@@ -98,25 +99,35 @@ std::string run_context(const Inn<float>& inn, const Robot& robot, const DataSpl
       .dump();
 }
 
-void write_checkpoint(const std::string& path, const Inn<float>& inn, Adam& adam,
-                      const Progress& p, const TrainOptions& options,
-                      const std::string& context) {
+std::string phase_names(const std::vector<OptimizerPhase>& phases) {
+  nlohmann::json names = nlohmann::json::array();
+  for (const auto& ph : phases) names.push_back({ph.optimizer->name(), ph.epochs});
+  return names.dump();
+}
+
+void write_checkpoint(const std::string& path, const Inn<float>& inn,
+                      const std::vector<OptimizerPhase>& phases, const Progress& p,
+                      const TrainOptions& options, const std::string& context) {
   detail::TensorFile f;
   const std::int64_t n = inn.num_params();
   f.tensors["params"] = detail::make_tensor(inn.params().data(), {n});
-  f.tensors["adam.m"] = detail::make_tensor(adam.m().data(), {n});
-  f.tensors["adam.v"] = detail::make_tensor(adam.v().data(), {n});
+  for (std::size_t i = 0; i < phases.size(); ++i) {
+    const OptimizerState state = phases[i].optimizer->save_state();
+    const std::string prefix = "phase" + std::to_string(i) + ".";
+    for (const auto& [name, t] : state.tensors) {
+      f.tensors[prefix + name] = detail::make_tensor(t.data(), {std::int64_t{t.size()}});
+    }
+    f.metadata[prefix + "values"] = nlohmann::json(state.values).dump();
+  }
   f.metadata["num_params"] = std::to_string(n);
   f.metadata["context"] = context;
+  f.metadata["phases"] = phase_names(phases);
   nlohmann::json hist = nlohmann::json::array();
   for (const auto& r : p.history) hist.push_back(report_json(r));
   f.metadata["format"] = "innik-checkpoint";
-  f.metadata["format_version"] = "1";
+  f.metadata["format_version"] = "2";
   f.metadata["epoch"] = std::to_string(p.epoch);
-  f.metadata["batch"] = std::to_string(p.batch);
   f.metadata["step"] = std::to_string(p.step);
-  f.metadata["adam_steps"] = std::to_string(adam.steps());
-  f.metadata["epoch_loss_sum"] = nlohmann::json(p.epoch_loss_sum).dump();
   f.metadata["samples_seen"] = std::to_string(p.samples_seen);
   f.metadata["seconds"] = nlohmann::json(p.seconds_before).dump();
   f.metadata["history"] = hist.dump();
@@ -124,52 +135,67 @@ void write_checkpoint(const std::string& path, const Inn<float>& inn, Adam& adam
   detail::save_safetensors(path, f);
 }
 
-void read_checkpoint(const std::string& path, Inn<float>& inn, Adam& adam, Progress& p,
+// Reads a checkpoint into inn, the phases' optimisers and p, after parsing
+// and checking all of it, so that a bad file leaves them as they were. The
+// run's identity (options, context, phases) comes back in saved_options for
+// the caller to check; a checkpoint of other phases loads no optimiser state.
+void read_checkpoint(const std::string& path, Inn<float>& inn,
+                     const std::vector<OptimizerPhase>& phases, Progress& p,
                      nlohmann::json& saved_options) {
   const detail::TensorFile f = detail::load_safetensors(path);
-  auto meta = [&](const char* key) -> const std::string& {
+  auto meta = [&](const std::string& key) -> const std::string& {
     auto it = f.metadata.find(key);
-    if (it == f.metadata.end()) throw FileError(path, std::string("checkpoint lacks ") + key);
+    if (it == f.metadata.end()) throw FileError(path, "checkpoint lacks " + key);
     return it->second;
   };
   if (meta("format") != "innik-checkpoint") throw FileError(path, "not an innik checkpoint");
-  if (meta("format_version") != "1") {
+  if (meta("format_version") != "2") {
     throw FileError(path, "checkpoint format version " + meta("format_version") +
-                              " is not supported (this build reads 1)");
+                              " is not supported (this build reads 2)");
   }
   const std::int64_t n = inn.num_params();
-  // Parse everything before touching the network, so a bad file leaves it
-  // as it was.
   try {
     const auto params = detail::read_f32(f, "params", {n}, path);
-    const auto m = detail::read_f64(f, "adam.m", {n}, path);
-    const auto v = detail::read_f64(f, "adam.v", {n}, path);
     Progress q;
     q.epoch = std::stoi(meta("epoch"));
-    q.batch = std::stoll(meta("batch"));
     q.step = std::stoll(meta("step"));
-    const std::int64_t adam_steps = std::stoll(meta("adam_steps"));
-    q.epoch_loss_sum = nlohmann::json::parse(meta("epoch_loss_sum")).get<double>();
     q.samples_seen = std::stoll(meta("samples_seen"));
     q.seconds_before = nlohmann::json::parse(meta("seconds")).get<double>();
     for (const auto& r : nlohmann::json::parse(meta("history"))) {
       q.history.push_back(report_from_json(r));
     }
-    // Counters index the shuffled order and the data: check them first.
-    if (q.epoch < 0 || q.batch < 0 || q.step < 0 || adam_steps < 0 || q.samples_seen < 0 ||
+    if (q.epoch < 0 || q.step < 0 || q.samples_seen < 0 ||
         static_cast<std::size_t>(q.epoch) != q.history.size()) {
       throw FileError(path, "checkpoint counters are inconsistent (epoch " +
-                                std::to_string(q.epoch) + ", batch " + std::to_string(q.batch) +
-                                ", step " + std::to_string(q.step) + ", " +
-                                std::to_string(q.history.size()) + " history entries)");
+                                std::to_string(q.epoch) + ", step " + std::to_string(q.step) +
+                                ", " + std::to_string(q.history.size()) + " history entries)");
     }
     saved_options = nlohmann::json::parse(meta("options"));
-    const auto ctx = f.metadata.find("context");  // absent in older checkpoints
-    saved_options["__context"] = ctx == f.metadata.end() ? "" : ctx->second;
+    saved_options["__context"] = meta("context");
+    saved_options["__phases"] = meta("phases");
+    if (meta("phases") != phase_names(phases)) return;  // the caller refuses it
+    std::vector<OptimizerState> states(phases.size());
+    for (std::size_t i = 0; i < phases.size(); ++i) {
+      const std::string prefix = "phase" + std::to_string(i) + ".";
+      for (const auto& entry : f.tensors) {
+        if (entry.first.rfind(prefix, 0) != 0) continue;
+        const auto v = detail::read_f64(f, entry.first, {-1}, path);
+        states[i].tensors[entry.first.substr(prefix.size())] =
+            Eigen::Map<const Vec<double>>(v.data(), static_cast<Eigen::Index>(v.size()));
+      }
+      states[i].values = nlohmann::json::parse(meta(prefix + "values"))
+                             .get<std::map<std::string, std::string>>();
+    }
+    // Each optimiser checks its state before taking any of it.
+    for (std::size_t i = 0; i < phases.size(); ++i) {
+      try {
+        phases[i].optimizer->load_state(states[i]);
+      } catch (const std::exception& e) {
+        throw FileError(path, "checkpoint state of " + phases[i].optimizer->name() + ": " +
+                                  e.what());
+      }
+    }
     std::copy(params.begin(), params.end(), inn.params().data());
-    std::copy(m.begin(), m.end(), adam.m().data());
-    std::copy(v.begin(), v.end(), adam.v().data());
-    adam.steps() = adam_steps;
     p = std::move(q);
   } catch (const FileError&) {
     throw;
@@ -187,9 +213,11 @@ class BatchLoss {
   BatchLoss(const Inn<float>& inn, const Robot& robot, const TrainOptions& o)
       : inn_(inn), robot_(robot), o_(o) {}
   LossParts operator()(const ConstRowMatRef<float>& theta, const ConstRowMatRef<float>& pose,
-                       std::uint64_t stream, double mmd_scale, float* grad) {
+                       std::uint64_t stream, double mmd_scale, bool exact, float* grad) {
     if (o_.method == TrainMethod::kExPost) {
-      return expost_loss<float>(inn_, theta, pose, o_.weights, expost_ws_, grad, &robot_);
+      ExPostLossWeights w = o_.weights;
+      w.cycle_through_latents = exact;
+      return expost_loss<float>(inn_, theta, pose, w, expost_ws_, grad, &robot_);
     }
     const Eigen::Index B = theta.rows();
     const int d = inn_.dim() - static_cast<int>(pose.cols());
@@ -216,27 +244,47 @@ class BatchLoss {
   RowMat<float> noise_;
 };
 
-// Streams of the random latents: training steps, validation chunks.
-constexpr std::uint64_t kTrainNoiseStream = 3000000;
+// Validation's latents: stream kValidationNoiseStream + row (the optimisers
+// use others: AdamOptimizer 3·10^6 + step, NloptOptimizer 2^41 + ...).
 constexpr std::uint64_t kValidationNoiseStream = 1ULL << 40;
-// NLopt round r draws from kNloptNoiseStream + r·2^32 + row: the same noise
-// at every evaluation of the round, so its objective is deterministic.
-constexpr std::uint64_t kNloptNoiseStream = 1ULL << 41;
 
-TrainTermination termination_of(NloptStatus s) {
-  switch (s) {
-    case NloptStatus::kSuccess:
-    case NloptStatus::kStopvalReached: return TrainTermination::kConverged;
-    case NloptStatus::kFtolReached: return TrainTermination::kConvergedFtol;
-    case NloptStatus::kXtolReached: return TrainTermination::kConvergedXtol;
-    case NloptStatus::kMaxEvaluations: return TrainTermination::kMaxEvaluations;
-    case NloptStatus::kMaxTime: return TrainTermination::kMaxTime;
-    case NloptStatus::kRoundoffLimited: return TrainTermination::kRoundoffLimited;
-    case NloptStatus::kForcedStop: return TrainTermination::kForcedStop;
-    case NloptStatus::kFailure: return TrainTermination::kFailure;
+// The TrainingObjective the optimisers see: BatchLoss over gathered rows of
+// the training set (float copies: the network runs in float).
+class TrainLoss final : public TrainingObjective {
+ public:
+  TrainLoss(Inn<float>& inn, BatchLoss& loss, const DataSplits& data, int n, int m,
+            std::int64_t ramp_steps)
+      : inn_(inn),
+        loss_(loss),
+        theta_(data.train.theta.cast<float>()),
+        pose_(data.train.pose.cast<float>()),
+        n_(n),
+        m_(m),
+        ramp_steps_(ramp_steps) {}
+  Vec<float>& params() override { return inn_.params(); }
+  Eigen::Index num_samples() const override { return theta_.rows(); }
+  double loss(const std::int64_t* rows, Eigen::Index count, std::uint64_t stream,
+              std::int64_t step, bool exact, float* grad) override {
+    if (batch_theta_.rows() != count) {
+      batch_theta_.resize(count, n_);
+      batch_pose_.resize(count, m_);
+    }
+    for (Eigen::Index r = 0; r < count; ++r) {
+      batch_theta_.row(r) = theta_.row(rows[r]);
+      batch_pose_.row(r) = pose_.row(rows[r]);
+    }
+    return loss_(batch_theta_, batch_pose_, stream, mmd_ramp(step, ramp_steps_), exact, grad)
+        .total;
   }
-  return TrainTermination::kFailure;
-}
+
+ private:
+  Inn<float>& inn_;
+  BatchLoss& loss_;
+  const RowMat<float> theta_, pose_;
+  const int n_, m_;
+  const std::int64_t ramp_steps_;
+  RowMat<float> batch_theta_, batch_pose_;
+};
 
 // Mean loss over the validation samples, in batches, at full MMD strength.
 LossParts validation_loss(BatchLoss& loss, const RowMat<float>& theta,
@@ -247,7 +295,7 @@ LossParts validation_loss(BatchLoss& loss, const RowMat<float>& theta,
     const Eigen::Index b = std::min<Eigen::Index>(batch, n - start);
     const LossParts p = loss(theta.middleRows(start, b), pose.middleRows(start, b),
                              kValidationNoiseStream + static_cast<std::uint64_t>(start), 1.0,
-                             nullptr);
+                             false, nullptr);
     const double f = double(b) / double(n);
     sum.total += f * p.total;
     sum.supervised += f * p.supervised;
@@ -287,25 +335,6 @@ const char* train_method_name(TrainMethod m) {
   switch (m) {
     case TrainMethod::kExPost: return "expost";
     case TrainMethod::kBidirectional: return "bidirectional";
-  }
-  return "?";
-}
-
-const char* train_termination_name(TrainTermination t) {
-  switch (t) {
-    case TrainTermination::kNotRun: return "not-run";
-    case TrainTermination::kEpochsDone: return "epochs-done";
-    case TrainTermination::kTimeBudget: return "time-budget";
-    case TrainTermination::kStopped: return "stopped";
-    case TrainTermination::kNonFinite: return "non-finite";
-    case TrainTermination::kConverged: return "converged";
-    case TrainTermination::kConvergedFtol: return "converged-ftol";
-    case TrainTermination::kConvergedXtol: return "converged-xtol";
-    case TrainTermination::kMaxEvaluations: return "max-evaluations";
-    case TrainTermination::kMaxTime: return "max-time";
-    case TrainTermination::kRoundoffLimited: return "roundoff-limited";
-    case TrainTermination::kForcedStop: return "forced-stop";
-    case TrainTermination::kFailure: return "failure";
   }
   return "?";
 }
@@ -357,8 +386,36 @@ std::string TrainSummary::brief_report() const {
   return out.str();
 }
 
+std::vector<OptimizerPhase> optimizer_phases(const TrainOptions& options, Eigen::Index num_params,
+                                             Eigen::Index train_samples) {
+  std::string why;
+  if (!options.is_valid(&why)) throw std::invalid_argument(why);
+  std::vector<OptimizerPhase> phases;
+  if (options.optimizer != TrainOptimizer::kNlopt) {
+    const std::int64_t total_steps =
+        std::int64_t{options.epochs} * (train_samples / std::max(1, options.batch));
+    phases.push_back({std::make_shared<AdamOptimizer>(num_params, options.adam, options.schedule,
+                                                      options.batch, total_steps),
+                      options.epochs});
+  }
+  if (options.optimizer != TrainOptimizer::kAdam) {
+    phases.push_back(
+        {std::make_shared<NloptOptimizer>(options.nlopt, num_params, options.batch),
+         options.nlopt_rounds});
+  }
+  return phases;
+}
+
 TrainSummary train(Inn<float>& inn, const Robot& robot, const DataSplits& data,
                    const TrainOptions& options) {
+  std::string why;
+  if (!options.is_valid(&why)) throw std::invalid_argument(why);
+  return train(inn, robot, data, options,
+               optimizer_phases(options, inn.num_params(), data.train.size()));
+}
+
+TrainSummary train(Inn<float>& inn, const Robot& robot, const DataSplits& data,
+                   const TrainOptions& options, const std::vector<OptimizerPhase>& phases) {
   std::string why;
   if (!options.is_valid(&why)) throw std::invalid_argument(why);
   const int n = inn.dim(), m = robot.pose_dim();
@@ -372,60 +429,59 @@ TrainSummary train(Inn<float>& inn, const Robot& robot, const DataSplits& data,
     throw std::invalid_argument("batch: " + std::to_string(options.batch) +
                                 " is larger than the training split (" + std::to_string(N) + ")");
   }
-  const bool use_nlopt = options.optimizer != TrainOptimizer::kAdam;
-  if (use_nlopt) check_nlopt_size(options.nlopt.algorithm, inn.num_params());
-  const int adam_epochs = options.optimizer == TrainOptimizer::kNlopt ? 0 : options.epochs;
-  const int total_epochs = adam_epochs + (use_nlopt ? options.nlopt_rounds : 0);
+  if (phases.empty()) throw std::invalid_argument("phases: no optimiser to run");
+  int total_epochs = 0;
+  for (const auto& ph : phases) {
+    if (!ph.optimizer || ph.epochs < 1) {
+      throw std::invalid_argument("phases: every phase needs an optimiser and >= 1 epochs");
+    }
+    total_epochs += ph.epochs;
+  }
+  // The MMD ramp spans the first quarter of the first phase's steps.
+  const Eigen::Index batches = N / options.batch;
+  const std::int64_t ramp_steps = options.mmd_ramp_steps >= 0
+                                      ? options.mmd_ramp_steps
+                                      : std::int64_t{phases.front().epochs} * batches / 4;
   EigenThreads threads(options.threads);
   const auto t0 = Clock::now();
-  Adam adam(inn.num_params(), options.adam);
   Progress p;
   const std::string context = run_context(inn, robot, data);
   if (!options.resume_from.empty()) {
     nlohmann::json saved;
     Vec<float> before = inn.params();
-    read_checkpoint(options.resume_from, inn, adam, p, saved);
-    const std::string saved_context = saved["__context"];
-    if (!saved_context.empty() && saved_context != context) {
+    read_checkpoint(options.resume_from, inn, phases, p, saved);
+    auto refuse = [&](const std::string& what) {
       inn.params() = before;
-      throw std::invalid_argument("resume: the checkpoint belongs to another network or dataset (" +
-                                  saved_context + "; this run: " + context + ")");
+      throw std::invalid_argument("resume: " + what);
+    };
+    const std::string saved_context = saved["__context"];
+    if (saved_context != context) {
+      refuse("the checkpoint belongs to another network or dataset (" + saved_context +
+             "; this run: " + context + ")");
+    }
+    if (saved["__phases"] != phase_names(phases)) {
+      refuse("the checkpoint was made with the optimisers " + saved["__phases"].get<std::string>() +
+             ", this run has " + phase_names(phases));
     }
     // The position in an epoch only means something with the same batches.
     const nlohmann::json now = nlohmann::json::parse(to_json(options));
-    for (const char* key : {"batch", "seed", "epochs", "method", "optimizer", "nlopt",
-                            "nlopt_rounds"}) {
-      const std::string k = key;
-      nlohmann::json was = saved.value(key, nlohmann::json());
-      // Checkpoints from before NLopt lack its keys: they were Adam runs.
-      if (k == "optimizer" && was.is_null()) was = "adam";
-      if ((k == "nlopt" || k == "nlopt_rounds") && !use_nlopt) continue;
+    for (const char* key : {"batch", "seed", "method", "nlopt"}) {
+      if (std::string(key) == "nlopt" && options.optimizer == TrainOptimizer::kAdam) continue;
+      const nlohmann::json was = saved.value(key, nlohmann::json());
       if (was != now[key]) {
-        inn.params() = before;
-        throw std::invalid_argument(std::string("resume: the checkpoint was made with ") + key +
-                                    " " + saved.value(key, nlohmann::json()).dump() +
-                                    ", this run has " + now[key].dump());
+        refuse(std::string("the checkpoint was made with ") + key + " " + was.dump() +
+               ", this run has " + now[key].dump());
       }
     }
   }
 
-  // Float copies of the data: the network runs in float.
-  const RowMat<float> train_theta = data.train.theta.cast<float>();
-  const RowMat<float> train_pose = data.train.pose.cast<float>();
-  const Eigen::Index val_rows = std::min<Eigen::Index>(options.validation_samples, data.validation.size());
+  const Eigen::Index val_rows =
+      std::min<Eigen::Index>(options.validation_samples, data.validation.size());
   const RowMat<float> val_theta = data.validation.theta.topRows(val_rows).cast<float>();
   const RowMat<float> val_pose = data.validation.pose.topRows(val_rows).cast<float>();
-
-  const Eigen::Index batches = N / options.batch;
-  const std::int64_t total_steps = std::int64_t{adam_epochs} * batches;
   BatchLoss batch_loss(inn, robot, options);
-  const std::int64_t ramp_steps =
-      options.mmd_ramp_steps >= 0 ? options.mmd_ramp_steps : total_steps / 4;
-  auto mmd_scale_at = [&](std::int64_t step) { return mmd_ramp(step, ramp_steps); };
-  RowMat<float> batch_theta(options.batch, n), batch_pose(options.batch, m);
-  Vec<float> grad(inn.num_params());
+  TrainLoss objective(inn, batch_loss, data, n, m, ramp_steps);
   Vec<float> last_good = inn.params();
-  std::vector<std::int64_t> order(N);
 
   TrainSummary summary;
   summary.initial_val_loss = validation_loss(batch_loss, val_theta, val_pose, options.batch).total;
@@ -434,201 +490,118 @@ TrainSummary train(Inn<float>& inn, const Robot& robot, const DataSplits& data,
     if (options.checkpoint_path.empty()) return;
     Progress snapshot = p;
     snapshot.seconds_before = p.seconds_before + since(t0);
-    write_checkpoint(options.checkpoint_path, inn, adam, snapshot, options, context);
+    write_checkpoint(options.checkpoint_path, inn, phases, snapshot, options, context);
     summary.checkpoint = options.checkpoint_path;
     last_checkpoint = Clock::now();
   };
-  auto finish = [&](TrainTermination t, std::string message) {
+  auto report = [&](int epoch, double train_loss, double lr, double seconds,
+                    std::int64_t samples) {
+    EpochReport r;
+    r.epoch = epoch;
+    r.step = p.step;
+    r.train_loss = train_loss;
+    r.val_parts = validation_loss(batch_loss, val_theta, val_pose, options.batch);
+    r.val_loss = r.val_parts.total;
+    r.val_rmse = validation_rmse(inn, robot, data, val_rows,
+                                 derive_seed(options.seed, 5000 + static_cast<std::uint64_t>(p.epoch)),
+                                 options.method);
+    r.lr = lr;
+    r.seconds = p.seconds_before + since(t0);
+    r.samples_per_second = double(samples) / std::max(1e-9, seconds);
+    r.eta_seconds = seconds * (total_epochs - epoch);
+    return r;
+  };
+  std::string log;  // the NLopt rounds' messages
+  auto finish = [&](TrainTermination t, const std::string& message) {
     summary.termination = t;
-    summary.message = std::move(message);
-    summary.history = p.history;
+    summary.message = log.empty() ? message : message.empty() ? log : log + "; " + message;
+    summary.history.insert(summary.history.begin(), p.history.begin(), p.history.end());
     summary.seconds = p.seconds_before + since(t0);
     summary.samples_seen = p.samples_seen;
     summary.steps = p.step;
     return summary;
   };
 
-  std::int64_t session_samples = 0;
-  auto epoch_start = Clock::now();
-  std::int64_t epoch_start_samples = 0;
-  while (p.epoch < adam_epochs) {
-    // The epoch's shuffle depends only on (seed, epoch): resumable.
-    std::iota(order.begin(), order.end(), 0);
-    Rng shuffle(derive_seed(options.seed, 1000 + static_cast<std::uint64_t>(p.epoch)));
-    for (Eigen::Index i = N - 1; i > 0; --i) {
-      std::swap(order[i], order[shuffle.uniform_int(static_cast<std::uint64_t>(i) + 1)]);
-    }
-    for (; p.batch < batches; ++p.batch) {
-      for (int r = 0; r < options.batch; ++r) {
-        const std::int64_t idx = order[p.batch * options.batch + r];
-        batch_theta.row(r) = train_theta.row(idx);
-        batch_pose.row(r) = train_pose.row(idx);
+  TrainTermination last = TrainTermination::kEpochsDone;
+  int phase_start = 0;
+  for (const OptimizerPhase& phase : phases) {
+    Optimizer& opt = *phase.optimizer;
+    while (p.epoch < phase_start + phase.epochs) {
+      EpochControl control;
+      control.epoch = p.epoch;
+      control.phase_epoch = p.epoch - phase_start;
+      control.step = p.step;
+      control.seed = options.seed;
+      control.stop = options.stop;
+      if (options.max_seconds > 0) {
+        control.seconds_left = std::max(1e-3, options.max_seconds - since(t0));
       }
-      grad.setZero();
-      const double ramp = mmd_scale_at(p.step);
-      const LossParts parts = batch_loss(batch_theta, batch_pose,
-                                         kTrainNoiseStream + static_cast<std::uint64_t>(p.step),
-                                         ramp, grad.data());
-      if (!std::isfinite(parts.total) || !grad.allFinite()) {
+      std::int64_t steps_in_epoch = 0;
+      if (!options.checkpoint_path.empty()) {
+        control.after_step = [&] {
+          ++steps_in_epoch;
+          if (since(last_checkpoint) < 60 * options.checkpoint_minutes) return;
+          // The epoch's steps so far count in the checkpoint's totals.
+          const Progress now = p;
+          p.step += steps_in_epoch;
+          p.samples_seen += steps_in_epoch * options.batch;
+          save();
+          p = now;
+        };
+      }
+      const auto epoch_start = Clock::now();
+      const EpochOutcome out = opt.run_epoch(objective, control);
+      p.step += out.steps;
+      p.samples_seen += out.samples;
+      if (!out.message.empty()) {  // NLopt's every round, Adam's interruptions
+        log += (log.empty() ? "" : "; ") + opt.name() + " epoch " +
+               std::to_string(control.phase_epoch + 1) + "/" + std::to_string(phase.epochs) +
+               ": " + out.message;
+      }
+      if (out.end == TrainTermination::kNonFinite) {
         inn.params() = last_good;
         return finish(TrainTermination::kNonFinite,
-                      "loss or gradient became non-finite at step " + std::to_string(p.step) +
-                          " (loss " + std::to_string(parts.total) +
-                          "); weights reset to the end of the last good epoch. Lower the "
+                      "weights reset to the end of the last good epoch. Lower the learning "
+                      "rate or enable gradient clipping.");
+      }
+      if (!out.complete) {
+        save();
+        // A run cut short by its time budget reports where it got to.
+        if (out.end == TrainTermination::kTimeBudget && out.steps > 0) {
+          EpochReport r = report(p.epoch + 1, -1, opt.learning_rate_at(p.step),
+                                 since(epoch_start), out.samples);
+          r.partial = true;
+          if (std::isfinite(r.val_loss)) summary.history.push_back(r);
+        }
+        return finish(out.end, "");
+      }
+      const EpochReport r = report(p.epoch + 1, out.train_loss, opt.learning_rate_at(p.step),
+                                   since(epoch_start), out.samples);
+      if (!std::isfinite(r.val_loss) || !inn.params().allFinite()) {
+        inn.params() = last_good;
+        return finish(TrainTermination::kNonFinite,
+                      "the validation loss became non-finite in epoch " + std::to_string(r.epoch) +
+                          "; weights reset to the end of the last good epoch. Lower the "
                           "learning rate or enable gradient clipping.");
       }
-      const double lr = learning_rate(options.schedule, p.step, total_steps);
-      adam.step(inn.params().data(), grad.data(), lr);
-      ++p.step;
-      p.epoch_loss_sum += parts.total;
-      p.samples_seen += options.batch;
-      session_samples += options.batch;
-      const bool stop_requested = options.stop && options.stop->load();
-      const bool out_of_time = options.max_seconds > 0 && since(t0) >= options.max_seconds;
-      if (stop_requested || out_of_time) {
-        ++p.batch;  // this batch is done
+      p.history.push_back(r);
+      ++p.epoch;
+      last_good = inn.params();
+      last = out.end;
+      if (options.on_epoch && !options.on_epoch(r)) {
         save();
-        return finish(stop_requested ? TrainTermination::kStopped : TrainTermination::kTimeBudget,
-                      stop_requested ? "stop requested" : "time budget reached");
+        return finish(TrainTermination::kStopped, "stopped by the epoch callback");
       }
-      if (!options.checkpoint_path.empty() &&
-          std::chrono::duration<double>(Clock::now() - last_checkpoint).count() >=
-              60 * options.checkpoint_minutes) {
-        ++p.batch;
+      if (options.max_seconds > 0 && since(t0) >= options.max_seconds &&
+          p.epoch < total_epochs) {
         save();
-        --p.batch;
+        return finish(TrainTermination::kTimeBudget, "time budget reached");
       }
     }
-    EpochReport r;
-    r.epoch = p.epoch + 1;
-    r.step = p.step;
-    r.train_loss = p.epoch_loss_sum / double(batches);
-    r.val_parts = validation_loss(batch_loss, val_theta, val_pose, options.batch);
-    r.val_loss = r.val_parts.total;
-    r.val_rmse = validation_rmse(inn, robot, data, val_rows,
-                                 derive_seed(options.seed, 5000 + static_cast<std::uint64_t>(p.epoch)),
-                                 options.method);
-    r.lr = learning_rate(options.schedule, p.step, total_steps);
-    r.seconds = p.seconds_before + since(t0);
-    const double epoch_seconds = since(epoch_start);
-    r.samples_per_second = double(session_samples - epoch_start_samples) / std::max(1e-9, epoch_seconds);
-    r.eta_seconds = epoch_seconds * (total_epochs - r.epoch);
-    epoch_start = Clock::now();
-    epoch_start_samples = session_samples;
-    if (!std::isfinite(r.val_loss) || !inn.params().allFinite()) {
-      inn.params() = last_good;
-      return finish(TrainTermination::kNonFinite,
-                    "the validation loss became non-finite in epoch " + std::to_string(r.epoch) +
-                        "; weights reset to the end of the last good epoch. Lower the "
-                        "learning rate or enable gradient clipping.");
-    }
-    p.history.push_back(r);
-    ++p.epoch;
-    p.batch = 0;
-    p.epoch_loss_sum = 0;
-    last_good = inn.params();
-    const bool go_on = !options.on_epoch || options.on_epoch(r);
-    if (!go_on) {
-      save();
-      return finish(TrainTermination::kStopped, "stopped by the epoch callback");
-    }
-  }
-  if (!use_nlopt) {
-    save();
-    return finish(TrainTermination::kEpochsDone, "");
-  }
-
-  // NLopt: outer rounds, each over one fixed chunk of the training set.
-  const Eigen::Index chunk =
-      options.nlopt.batch == 0 ? N : std::min<Eigen::Index>(options.nlopt.batch, N);
-  std::iota(order.begin(), order.end(), 0);
-  Rng shuffle(derive_seed(options.seed, 900000));
-  for (Eigen::Index i = N - 1; i > 0; --i) {
-    std::swap(order[i], order[shuffle.uniform_int(static_cast<std::uint64_t>(i) + 1)]);
-  }
-  // The chunk's loss is evaluated in sub-batches of at least 4096 rows
-  // (GEMM efficiency, bounded memory), weighted by their size.
-  const Eigen::Index sub = std::min<Eigen::Index>(chunk, std::max<Eigen::Index>(options.batch, 4096));
-  RowMat<float> chunk_theta(chunk, n), chunk_pose(chunk, m);
-  Vec<float> sub_grad(inn.num_params());
-  TrainTermination last = TrainTermination::kEpochsDone;
-  std::string log;
-  for (int round = p.epoch - adam_epochs; round < options.nlopt_rounds; ++round) {
-    const auto round_start = Clock::now();
-    for (Eigen::Index r = 0; r < chunk; ++r) {
-      const std::int64_t idx = order[(std::int64_t{round} * chunk + r) % N];
-      chunk_theta.row(r) = train_theta.row(idx);
-      chunk_pose.row(r) = train_pose.row(idx);
-    }
-    const std::uint64_t noise = kNloptNoiseStream + (static_cast<std::uint64_t>(round) << 32);
-    NloptObjective<float> objective(inn.params(), [&](float* g) {
-      double total = 0;
-      for (Eigen::Index start = 0; start < chunk; start += sub) {
-        const Eigen::Index b = std::min<Eigen::Index>(sub, chunk - start);
-        if (g) sub_grad.setZero();
-        const LossParts parts = batch_loss(chunk_theta.middleRows(start, b),
-                                           chunk_pose.middleRows(start, b),
-                                           noise + static_cast<std::uint64_t>(start), 1.0,
-                                           g ? sub_grad.data() : nullptr);
-        const double f = double(b) / double(chunk);
-        total += f * parts.total;
-        if (g) {
-          Eigen::Map<Vec<float>>(g, sub_grad.size()) += static_cast<float>(f) * sub_grad;
-        }
-      }
-      return total;
-    });
-    double remaining = 0;
-    if (options.max_seconds > 0) remaining = std::max(1e-3, options.max_seconds - since(t0));
-    const NloptRunResult result = run_nlopt(objective, options.nlopt, remaining, options.stop);
-    p.step += result.evaluations;
-    p.samples_seen += result.evaluations * chunk;
-    session_samples += result.evaluations * chunk;
-    last = termination_of(result.status);
-    log += (log.empty() ? "" : "; ") + std::string("round ") + std::to_string(round + 1) + "/" +
-           std::to_string(options.nlopt_rounds) + ": " + result.message;
-    // A forced stop or a fatal failure ends the run; a non-fatal failure
-    // (NLopt gave up, the best point is kept) ends only the round.
-    if (last == TrainTermination::kForcedStop || result.fatal) {
-      p.batch = 0;  // the round restarts on resume, from the best weights found
-      save();
-      return finish(last, log);
-    }
-    EpochReport r;
-    r.epoch = p.epoch + 1;
-    r.step = p.step;
-    r.train_loss = result.value;
-    r.val_parts = validation_loss(batch_loss, val_theta, val_pose, options.batch);
-    r.val_loss = r.val_parts.total;
-    r.val_rmse = validation_rmse(inn, robot, data, val_rows,
-                                 derive_seed(options.seed, 5000 + static_cast<std::uint64_t>(p.epoch)),
-                                 options.method);
-    r.lr = 0;
-    r.seconds = p.seconds_before + since(t0);
-    const double round_seconds = since(round_start);
-    r.samples_per_second = double(result.evaluations * chunk) / std::max(1e-9, round_seconds);
-    r.eta_seconds = round_seconds * (total_epochs - r.epoch);
-    if (!std::isfinite(r.val_loss) || !inn.params().allFinite()) {
-      inn.params() = last_good;
-      return finish(TrainTermination::kNonFinite,
-                    log + "; the validation loss became non-finite in NLopt round " +
-                        std::to_string(round + 1) + "; weights reset to the last good round");
-    }
-    p.history.push_back(r);
-    ++p.epoch;
-    p.batch = 0;
-    last_good = inn.params();
-    if (options.on_epoch && !options.on_epoch(r)) {
-      save();
-      return finish(TrainTermination::kStopped, log + "; stopped by the epoch callback");
-    }
-    if (options.max_seconds > 0 && since(t0) >= options.max_seconds) {
-      save();
-      return finish(TrainTermination::kTimeBudget, log + "; time budget reached");
-    }
+    phase_start += phase.epochs;
   }
   save();
-  return finish(last, log.empty() ? "no NLopt rounds left" : log);
+  return finish(last, "");
 }
 
 std::string to_json(const TrainOptions& o) {

@@ -13,8 +13,11 @@
 //           draw from the empirical marginal of z, which the ex-post density
 //           approximates) paired with this sample's pose must invert to a
 //           configuration that reaches the pose. Uses the robot's forward
-//           kinematics f and its Jacobian; gradients through the inverse pass
-//           only (the borrowed latents are held fixed).
+//           kinematics f and its Jacobian. Adam's recipe back-propagates
+//           through the inverse pass only (the borrowed latents are held
+//           fixed, a stop-gradient); with cycle_through_latents the gradient
+//           also flows into z_σ(i) and through the forward pass, giving the
+//           exact gradient of the value, which NLopt's line searches need.
 // The paper's recipe is w_s = w_r = 1, w_rec = w_ld = w_cyc = 0.
 #pragma once
 
@@ -29,6 +32,9 @@ struct ExPostLossWeights {
   double reconstruction = 0.0;
   double log_det = 0.0;
   double cycle = 0.0;
+  // L_cyc's gradient: false holds the borrowed latents fixed (Adam's
+  // recipe); true is the exact gradient of the returned loss.
+  bool cycle_through_latents = false;
 };
 
 struct LossParts {
@@ -43,7 +49,7 @@ template <typename T>
 struct ExPostLossWorkspace {
   typename Inn<T>::Workspace forward, inverse, cycle;
   RowMat<T> out, d_out, recon_in, recon_out, d_recon, d_recon_in;
-  RowMat<T> cycle_in, cycle_out, d_cycle;
+  RowMat<T> cycle_in, cycle_out, d_cycle, d_cycle_in;
   Vec<T> log_det, d_log_det;
 };
 

@@ -18,6 +18,7 @@
 #include <utility>
 
 #include "innik/nn.hpp"
+#include "innik/optim.hpp"
 
 namespace innik {
 
@@ -141,5 +142,32 @@ extern template NloptRunResult run_nlopt<float>(NloptObjective<float>&, const Nl
                                                 double, const std::atomic<bool>*);
 extern template NloptRunResult run_nlopt<double>(NloptObjective<double>&, const NloptOptions&,
                                                  double, const std::atomic<bool>*);
+
+// NLopt as an Optimizer for train(): epoch r (0-based within the phase) runs
+// the algorithm once on chunk r of the training set (options.batch rows,
+// consecutive chunks of one shuffle by the run's seed, wrapping around; the
+// whole set when 0), with the loss evaluated in sub-batches of at least
+// max(sub_batch, 4096) rows and its exact gradient (TrainingObjective's
+// `exact`). The round ends on NLopt's own criteria (complete), on the stop
+// flag (kForcedStop) or on a fatal failure (kFailure); the parameters are
+// left at the best point evaluated. It keeps no state between rounds, so an
+// interrupted round restarts from the weights it had reached.
+class NloptOptimizer final : public Optimizer {
+ public:
+  // Throws std::invalid_argument for invalid options, a refused size
+  // (check_nlopt_size) or sub_batch < 1.
+  NloptOptimizer(const NloptOptions& options, Eigen::Index num_params, int sub_batch);
+  std::string name() const override;
+  EpochOutcome run_epoch(TrainingObjective& objective, const EpochControl& control) override;
+  OptimizerState save_state() const override { return {}; }
+  void load_state(const OptimizerState& state) override;
+
+ private:
+  NloptOptions options_;
+  int sub_batch_;
+  std::vector<std::int64_t> order_, rows_;
+  std::uint64_t order_seed_ = 0;
+  Vec<float> sub_grad_;
+};
 
 }  // namespace innik

@@ -1,6 +1,7 @@
-// Training the INN (paper Sec. 3, Step 1) with Adam over shuffled minibatches,
-// or with NLopt over fixed chunks of the training set (nlopt_optimizer.hpp),
-// or Adam first and NLopt to polish.
+// Training the INN (paper Sec. 3, Step 1): train() drives optimisers
+// (optim.hpp) epoch by epoch: Adam over shuffled minibatches, NLopt over fixed
+// chunks of the training set (nlopt_optimizer.hpp), or Adam first and NLopt
+// to polish.
 //
 // The library never prints: progress goes to an epoch callback, which can
 // also stop the run. Checkpoints (parameters, optimiser state, position in
@@ -41,28 +42,11 @@ struct EpochReport {
   double seconds = -1;         // wall time since the run (or resume) began
   double samples_per_second = -1;
   double eta_seconds = -1;     // to the last epoch, at this epoch's speed
+  // The epoch was cut short by the time budget: this report, the summary's
+  // last, measures the weights it reached (train_loss -1).
+  bool partial = false;
 };
 
-enum class TrainTermination {
-  kNotRun,          // sentinel: an unfilled summary never passes for a result
-  kEpochsDone,
-  kTimeBudget,      // max_seconds reached
-  kStopped,         // stop flag (SIGINT/SIGTERM) or callback asked to stop
-  kNonFinite,       // loss or gradient became NaN/inf; last good weights kept
-  // NLopt's outcomes (nlopt_optimizer.hpp): the last outer round's, with
-  // every round's in the summary's message.
-  kConverged,       // NLOPT_SUCCESS or NLOPT_STOPVAL_REACHED (generic success)
-  kConvergedFtol,   // NLOPT_FTOL_REACHED
-  kConvergedXtol,   // NLOPT_XTOL_REACHED
-  kMaxEvaluations,  // NLOPT_MAXEVAL_REACHED: the round's evaluation cap
-  kMaxTime,         // NLOPT_MAXTIME_REACHED: the round's time cap
-  kRoundoffLimited, // NLOPT_ROUNDOFF_LIMITED: no progress possible in float precision
-  kForcedStop,      // stop flag during NLopt: force_stop, checkpoint written
-  kFailure,         // NLopt failed (result code or exception); best weights kept.
-                    // Fatal failures end the run at once, NLopt's generic
-                    // NLOPT_FAILURE only its round.
-};
-const char* train_termination_name(TrainTermination t);
 
 // kAdam: minibatch Adam for `epochs`; kNlopt: `nlopt_rounds` outer rounds of
 // NLopt (`epochs` is not used); kAdamThenNlopt: Adam, then NLopt to polish.
@@ -124,6 +108,18 @@ struct TrainSummary {
 // checkpoint to resume from.
 TrainSummary train(Inn<float>& inn, const Robot& robot, const DataSplits& data,
                    const TrainOptions& options);
+
+// The phases options.optimizer names: AdamOptimizer for options.epochs,
+// NloptOptimizer for options.nlopt_rounds, or both in that order.
+std::vector<OptimizerPhase> optimizer_phases(const TrainOptions& options, Eigen::Index num_params,
+                                             Eigen::Index train_samples);
+
+// train() with the given optimisers instead of those options.optimizer,
+// options.epochs and options.nlopt_rounds name: each phase runs its epochs,
+// in order. The optimisers are driven in place (their state is the run's);
+// a checkpoint resumes only with phases of the same names and epochs.
+TrainSummary train(Inn<float>& inn, const Robot& robot, const DataSplits& data,
+                   const TrainOptions& options, const std::vector<OptimizerPhase>& phases);
 
 // JSON text of the options (without callbacks) and of a summary, for model
 // files and --json output.
