@@ -39,6 +39,7 @@ class Residuals {
         n_(robot.dof()) {}
 
   int num_residuals() const { return m_ + (pull_ > 0 ? n_ : 0); }
+  int pose_dim() const { return m_; }
   int num_parameters() const { return n_; }
 
   void evaluate(const double* theta, double* r, double* J_row_major) const {
@@ -66,16 +67,19 @@ class Residuals {
 // ---------------------------------------------------------------------------
 // TinySolver backend.
 
-// The functor TinySolver wants: dynamic sizes, column-major Jacobian.
+// The functor TinySolver wants, column-major Jacobian. R residuals and N
+// parameters are compile-time sizes where they are common (a planar pose,
+// 3–7 joints): TinySolver then keeps everything on the stack, allocates
+// nothing and runs several times faster than with dynamic sizes.
+template <int R, int N>
 class TinyFunction {
  public:
   using Scalar = double;
-  enum { NUM_RESIDUALS = Eigen::Dynamic, NUM_PARAMETERS = Eigen::Dynamic };
+  enum { NUM_RESIDUALS = R, NUM_PARAMETERS = N };
 
   explicit TinyFunction(const Residuals& residuals)
       : residuals_(residuals),
-        J_row_major_(static_cast<std::size_t>(residuals.num_residuals()) *
-                     residuals.num_parameters()) {}
+        J_row_major_(residuals.num_residuals(), residuals.num_parameters()) {}
 
   int NumResiduals() const { return residuals_.num_residuals(); }
   int NumParameters() const { return residuals_.num_parameters(); }
@@ -84,13 +88,10 @@ class TinyFunction {
     if (!J_col_major) {
       residuals_.evaluate(theta, r, nullptr);
     } else {
+      // Robot::evaluate writes row-major; TinySolver reads column-major.
       residuals_.evaluate(theta, r, J_row_major_.data());
-      const int rows = NumResiduals(), cols = NumParameters();
-      for (int i = 0; i < rows; ++i) {
-        for (int j = 0; j < cols; ++j) {
-          J_col_major[j * rows + i] = J_row_major_[i * cols + j];
-        }
-      }
+      Eigen::Map<Eigen::Matrix<double, R, N>>(J_col_major, NumResiduals(), NumParameters()) =
+          J_row_major_;
     }
     for (int i = 0; i < NumResiduals(); ++i) {
       if (!std::isfinite(r[i])) return false;
@@ -100,12 +101,12 @@ class TinyFunction {
 
  private:
   const Residuals& residuals_;
-  // Robot::evaluate writes row-major; TinySolver reads column-major.
-  mutable std::vector<double> J_row_major_;
+  mutable Eigen::Matrix<double, R, N, (N == 1 ? Eigen::ColMajor : Eigen::RowMajor)> J_row_major_;
 };
 
+template <int R, int N>
 const char* tiny_status_name(int status) {
-  using Solver = ceres::TinySolver<TinyFunction>;
+  using Solver = ceres::TinySolver<TinyFunction<R, N>>;
   switch (status) {
     case Solver::GRADIENT_TOO_SMALL:
       return "gradient tolerance reached";
@@ -122,18 +123,19 @@ const char* tiny_status_name(int status) {
 }
 
 // One Levenberg–Marquardt run in place on theta; returns iterations taken.
-int run_tiny(const Residuals& residuals, bool stop_at_margin,
-             const RefineOptions& options, double* theta,
-             std::string* termination) {
-  TinyFunction function(residuals);
-  ceres::TinySolver<TinyFunction> solver;
+// termination, when not null, gets why it stopped.
+template <int R, int N>
+int run_tiny_sized(const Residuals& residuals, bool stop_at_margin,
+                   const RefineOptions& options, double* theta, std::string* termination) {
+  TinyFunction<R, N> function(residuals);
+  ceres::TinySolver<TinyFunction<R, N>> solver;
   // TinySolver's loop runs iterations 1 .. max_num_iterations − 1.
   solver.options.max_num_iterations = options.max_iterations + 1;
   solver.options.function_tolerance = options.function_tolerance;
   if (!stop_at_margin) {
     // The pull stage: TinySolver's test is absolute in ‖r‖², so scale the
     // relative kPullFunctionTolerance by the initial ‖r‖².
-    Eigen::VectorXd r(residuals.num_residuals());
+    Eigen::Matrix<double, R, 1> r(residuals.num_residuals());
     residuals.evaluate(theta, r.data(), nullptr);
     solver.options.function_tolerance = kPullFunctionTolerance * r.squaredNorm();
   }
@@ -143,14 +145,40 @@ int run_tiny(const Residuals& residuals, bool stop_at_margin,
   // the threshold would not mean "reached the target": off then.
   const double margin = options.tolerance / kMargin;
   solver.options.cost_threshold = stop_at_margin ? 0.5 * margin * margin : 0.0;
-  Eigen::Map<Eigen::VectorXd> theta_map(theta, residuals.num_parameters());
-  Eigen::VectorXd x = theta_map;
+  Eigen::Map<Eigen::Matrix<double, N, 1>> theta_map(theta, residuals.num_parameters());
+  Eigen::Matrix<double, N, 1> x = theta_map;
   const auto& summary = solver.Solve(function, &x);
   // Steps to non-finite residuals are rejected (their gain ratio is NaN), so
   // x is the best point seen; the check is a guard only.
   if (x.allFinite()) theta_map = x;
-  *termination = tiny_status_name(summary.status);
+  if (termination) *termination = tiny_status_name<R, N>(summary.status);
   return std::min(summary.iterations, options.max_iterations);
+}
+
+// A planar pose (M = 2) and N joints: the polish stage has M residuals, the
+// pull stage M + N.
+template <int M, int N>
+int run_tiny_fixed(const Residuals& residuals, bool stop_at_margin, const RefineOptions& options,
+                   double* theta, std::string* termination) {
+  return residuals.num_residuals() == M
+             ? run_tiny_sized<M, N>(residuals, stop_at_margin, options, theta, termination)
+             : run_tiny_sized<M + N, N>(residuals, stop_at_margin, options, theta, termination);
+}
+
+int run_tiny(const Residuals& residuals, bool stop_at_margin, const RefineOptions& options,
+             double* theta, std::string* termination) {
+  if (residuals.pose_dim() == 2) {
+    switch (residuals.num_parameters()) {
+      case 3: return run_tiny_fixed<2, 3>(residuals, stop_at_margin, options, theta, termination);
+      case 4: return run_tiny_fixed<2, 4>(residuals, stop_at_margin, options, theta, termination);
+      case 5: return run_tiny_fixed<2, 5>(residuals, stop_at_margin, options, theta, termination);
+      case 6: return run_tiny_fixed<2, 6>(residuals, stop_at_margin, options, theta, termination);
+      case 7: return run_tiny_fixed<2, 7>(residuals, stop_at_margin, options, theta, termination);
+      default: break;
+    }
+  }
+  return run_tiny_sized<Eigen::Dynamic, Eigen::Dynamic>(residuals, stop_at_margin, options, theta,
+                                                        termination);
 }
 
 // ---------------------------------------------------------------------------
@@ -227,7 +255,8 @@ int run_ceres(const Residuals& residuals, const JointPrior* bounds,
   if (stop_at_margin) solver_options.callbacks.push_back(&stop);
   ceres::Solver::Summary summary;
   ceres::Solve(solver_options, &problem, &summary);
-  if (summary.termination_type == ceres::USER_SUCCESS) {
+  if (!termination) {
+  } else if (summary.termination_type == ceres::USER_SUCCESS) {
     *termination = "error below tolerance/1000";
   } else {
     *termination =
@@ -321,14 +350,25 @@ RefineSummary refine(const Robot& robot, const JointPrior* limits,
   const RefineBackend backend =
       bounded ? RefineBackend::kCeresSolve : options.backend;
 
-  // The seed is kept: out may alias it, and the pull is towards it.
-  std::vector<double> anchor(seed, seed + n);
-  std::vector<double> scratch(static_cast<std::size_t>(m));
+  // The seed is kept: out may alias it, and the pull is towards it. On the
+  // stack for the usual sizes: the solver's hot path allocates nothing.
+  constexpr int kStack = 64;
+  double anchor_stack[kStack], scratch_stack[kStack];
+  std::vector<double> anchor_heap, scratch_heap;
+  double* anchor = anchor_stack;
+  double* scratch = scratch_stack;
+  if (n > kStack || m > kStack) {
+    anchor_heap.resize(static_cast<std::size_t>(n));
+    scratch_heap.resize(static_cast<std::size_t>(m));
+    anchor = anchor_heap.data();
+    scratch = scratch_heap.data();
+  }
+  std::copy(seed, seed + n, anchor);
   RefineSummary summary;
-  summary.backend = refine_backend_name(backend);
-  summary.initial_error = pose_error(robot, seed, pose, scratch.data());
+  if (options.describe) summary.backend = refine_backend_name(backend);
+  summary.initial_error = pose_error(robot, seed, pose, scratch);
 
-  std::copy(anchor.begin(), anchor.end(), out);
+  std::copy(anchor, anchor + n, out);
   if (bounded) {
     // ceres::Solve needs a feasible start.
     for (int j = 0; j < n; ++j) {
@@ -345,21 +385,19 @@ RefineSummary refine(const Robot& robot, const JointPrior* limits,
   };
 
   summary.iterations = 0;
+  std::string pulled, polished;
   if (options.seed_pull > 0) {
     // Stage 1: where on the solution set to land (near the seed).
-    std::string pulled;
-    summary.iterations +=
-        run(Residuals(robot, pose, anchor.data(), options.seed_pull), false,
-            &pulled);
-    summary.termination = "pull: " + pulled + "; polish: ";
+    summary.iterations += run(Residuals(robot, pose, anchor, options.seed_pull), false,
+                              options.describe ? &pulled : nullptr);
+    if (options.describe) summary.termination = "pull: " + pulled + "; polish: ";
   }
   // Stage 2 (the only one without a pull): reach the target.
-  std::string polished;
   summary.iterations +=
-      run(Residuals(robot, pose, anchor.data(), 0.0), true, &polished);
-  summary.termination += polished;
+      run(Residuals(robot, pose, anchor, 0.0), true, options.describe ? &polished : nullptr);
+  if (options.describe) summary.termination += polished;
 
-  summary.final_error = pose_error(robot, out, pose, scratch.data());
+  summary.final_error = pose_error(robot, out, pose, scratch);
   summary.within_limits = !limits || limits->within_limits(out);
   summary.converged = summary.final_error <= options.tolerance &&
                       (summary.within_limits || !options.use_limits);

@@ -72,6 +72,14 @@ void IkSolver::check_pose(const Eigen::VectorXd& pose) const {
 }
 
 Solutions IkSolver::solve(const Eigen::VectorXd& pose, int k) const {
+  Solutions out;
+  SolveWorkspace ws;
+  solve(pose, k, out, ws);
+  return out;
+}
+
+void IkSolver::solve(const Eigen::VectorXd& pose, int k, Solutions& out,
+                     SolveWorkspace& ws) const {
   check_pose(pose);
   if (k < 1 || k > SolveOptions::kMaxSolutions) {
     throw std::invalid_argument("k: must be in [1, " +
@@ -85,29 +93,41 @@ Solutions IkSolver::solve(const Eigen::VectorXd& pose, int k) const {
 
   // k latent draws, one k-row inverse pass.
   Rng rng(pose_stream_seed(options_.seed, pose.data(), m));
-  RowMatrixXd z(k, d);
-  model.density->sample(rng, k, pose.data(), z.data());
-  RowMat<float> in(k, n), seeds(k, n);
-  in.leftCols(m) = pose.transpose().cast<float>().replicate(k, 1);
-  in.rightCols(d) = z.cast<float>();
-  Inn<float>::Workspace ws;
-  model.inn.inverse(in, seeds, ws);
+  ws.z.resize(k, d);
+  model.density->sample(rng, k, pose.data(), ws.z.data());
+  ws.in.resize(k, n);
+  ws.seeds.resize(k, n);
+  for (int c = 0; c < m; ++c) ws.in.col(c).setConstant(static_cast<float>(pose[c]));
+  ws.in.rightCols(d) = ws.z.cast<float>();
+  model.inn.inverse(ws.in, ws.seeds, ws.inn);
 
-  Solutions out;
   out.pose = pose;
   out.solutions.resize(k);
   const JointPrior* limits = model.prior.has_limits() ? &model.prior : nullptr;
-  Eigen::VectorXd reached(m);
+  // The summary's strings are not needed here (and would allocate).
+  RefineOptions refine_options = options_.refine;
+  refine_options.describe = false;
+  constexpr int kStack = 16;
+  double reached_stack[kStack];
+  Eigen::VectorXd reached_heap;
+  double* reached = reached_stack;
+  if (m > kStack) {
+    reached_heap.resize(m);
+    reached = reached_heap.data();
+  }
   for (int i = 0; i < k; ++i) {
     const auto ti = Clock::now();
     Solution& s = out.solutions[i];
-    s.seed = seeds.row(i).cast<double>().transpose();
-    robot.evaluate(s.seed.data(), reached.data(), nullptr);
-    s.seed_error = (reached - pose).norm();
+    s.seed.resize(n);
+    s.seed = ws.seeds.row(i).cast<double>().transpose();
+    robot.evaluate(s.seed.data(), reached, nullptr);
+    double err2 = 0;
+    for (int c = 0; c < m; ++c) err2 += (reached[c] - pose[c]) * (reached[c] - pose[c]);
+    s.seed_error = std::sqrt(err2);
     s.joints.resize(n);
     if (options_.refine_seeds && s.seed.allFinite()) {
       const RefineSummary r =
-          refine(robot, limits, pose.data(), s.seed.data(), s.joints.data(), options_.refine);
+          refine(robot, limits, pose.data(), s.seed.data(), s.joints.data(), refine_options);
       s.error = r.final_error;
       s.converged = r.converged;
       s.iterations = r.iterations;
@@ -121,7 +141,6 @@ Solutions IkSolver::solve(const Eigen::VectorXd& pose, int k) const {
     s.seconds = seconds_since(ti);
   }
   out.seconds = seconds_since(t0);
-  return out;
 }
 
 std::vector<Solutions> IkSolver::solve_batch(const RowMatrixXd& poses, int k,
@@ -150,8 +169,11 @@ std::vector<Solutions> IkSolver::solve_batch(const RowMatrixXd& poses, int k,
   // rethrown here, never terminating the process.
   auto work = [&]() noexcept {
     try {
+      SolveWorkspace ws;  // one per thread
+      Eigen::VectorXd pose(poses.cols());
       for (Eigen::Index i; (i = next.fetch_add(1)) < P;) {
-        out[i] = solve(poses.row(i).transpose(), k);
+        pose = poses.row(i).transpose();
+        solve(pose, k, out[i], ws);
       }
     } catch (...) {
       std::lock_guard<std::mutex> lock(failure_mutex);

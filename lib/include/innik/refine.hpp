@@ -63,6 +63,10 @@ struct RefineOptions {
   // Whether the limits passed to refine() bound θ (see backend). When false
   // the limits are only reported on (RefineSummary::within_limits).
   bool use_limits = true;
+  // Fill RefineSummary's backend and termination strings. IkSolver turns it
+  // off: building the strings is the only allocation of a TinySolver
+  // refinement with 3–7 joints and a planar pose.
+  bool describe = true;
 
   // False, with the reason in *why (when not null), naming the field.
   bool is_valid(std::string* why) const;
@@ -76,8 +80,9 @@ struct RefineSummary {
   bool converged = false;
   // θ* within the limits passed (true when none were passed).
   bool within_limits = false;
-  std::string backend;      // "tiny" or "ceres": the backend that ran
-  std::string termination;  // why the minimiser stopped, in words
+  std::string backend;      // "tiny" or "ceres": the backend that ran (empty
+                            // unless RefineOptions::describe)
+  std::string termination;  // why the minimiser stopped, in words (ditto)
 
   std::string brief_report() const;
 };

@@ -27,6 +27,14 @@ struct SolveOptions {
   bool is_valid(std::string* why) const;
 };
 
+// Scratch memory of solve(pose, k, out, ws): one per thread, sized on first
+// use and reused by later calls.
+struct SolveWorkspace {
+  RowMatrixXd z;                  // k latent draws
+  RowMat<float> in, seeds;        // [pose, z] and the inverse pass's θ̂
+  Inn<float>::Workspace inn;
+};
+
 // Immutable after construction; solve() and solve_batch() are const and
 // thread-safe: every call uses its own workspace and a random stream derived
 // from (options.seed, pose), so results do not depend on threads or order.
@@ -45,6 +53,12 @@ class IkSolver {
   // (k < 1 or k > kMaxSolutions). A target out of reach is not an error: its
   // solutions come back with converged = false and their best errors.
   Solutions solve(const Eigen::VectorXd& pose, int k) const;
+
+  // The same into out, reusing its memory and ws's: the hot path for many
+  // calls on one thread. With a marginal density, a planar pose and 3–7
+  // joints (TinySolver's fixed sizes, refine.cpp), a call with the k of the
+  // previous one allocates nothing (tests/no_alloc_test.cpp).
+  void solve(const Eigen::VectorXd& pose, int k, Solutions& out, SolveWorkspace& ws) const;
 
   // solve() for every row of poses (P×pose_dim), spread over `threads`
   // threads (0: all cores). Element i equals solve(poses.row(i), k).
