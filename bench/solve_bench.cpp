@@ -1,7 +1,7 @@
 // solve(pose, k) latency beside Newton–Raphson for the same k, and
 // solve_batch on 1 and 2 threads, cycling through 1000 test poses the model
-// never saw. The model is models/planar4-expost.innik unless INNIK_BENCH_MODEL
-// names another file.
+// never saw. The model is the default one, models/planar4-expost-w32.innik,
+// unless INNIK_BENCH_MODEL names another file.
 //   build/bench/innik_solve_bench [--benchmark_filter=...]
 // items_per_second counts solutions. BM_PerSolutionVsNewton times both
 // solvers back to back in one run and prints
@@ -40,7 +40,7 @@ struct Fixture {
       const char* path = std::getenv("INNIK_BENCH_MODEL");
       x.model = std::make_shared<innik::IkModel>(innik::load_model(
           path ? std::string(path)
-               : std::string(INNIK_SOURCE_DIR) + "/models/planar4-expost.innik"));
+               : std::string(INNIK_SOURCE_DIR) + "/models/planar4-expost-w32.innik"));
       innik::DatasetOptions d;
       d.samples = 21000;
       d.validation = 10000;
