@@ -7,8 +7,11 @@ add_executable(innik_cli
   cmd_compare.cpp
   cmd_solve.cpp
   cmd_reproduce.cpp
+  cmd_plot.cpp
+  svg.cpp
 )
 set_target_properties(innik_cli PROPERTIES OUTPUT_NAME innik)
 target_link_libraries(innik_cli PRIVATE innik::innik CLI11::CLI11
   nlohmann_json::nlohmann_json)
 target_compile_options(innik_cli PRIVATE -Wall -Wextra)
+add_subdirectory(examples)

@@ -34,3 +34,23 @@ innik_add_test(lookup)
 innik_add_test(bidirectional)
 innik_add_test(golden)
 innik_add_test(nlopt)
+innik_add_test(docs)
+
+# Tests that run programs: the CLI's plots, the library examples, and a
+# project built against the installed package.
+if(TARGET innik_cli)
+  innik_add_test(plot)
+  target_compile_definitions(innik_plot_test PRIVATE INNIK_CLI="$<TARGET_FILE:innik_cli>")
+  add_dependencies(innik_plot_test innik_cli)
+  add_test(NAME solve_example
+    COMMAND innik_solve_example ${PROJECT_SOURCE_DIR}/models/planar4-expost.innik)
+  add_test(NAME train_example
+    COMMAND innik_train_example ${CMAKE_CURRENT_BINARY_DIR}/train_example.innik)
+  if(INNIK_INSTALL)
+    add_test(NAME consumer_package
+      COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+        -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work -DCXX=${CMAKE_CXX_COMPILER}
+        -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER} -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.cmake)
+    set_tests_properties(consumer_package PROPERTIES TIMEOUT 600)
+  endif()
+endif()

@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "innik/file_error.hpp"
+#include "innik/write_file.hpp"
 
 namespace innik::detail {
 namespace {
@@ -71,3 +72,11 @@ std::string read_whole_file(const std::string& path) {
 }
 
 }  // namespace innik::detail
+
+namespace innik {
+
+void write_file_atomically(const std::string& path, std::string_view bytes) {
+  detail::write_file_atomically(path, bytes);
+}
+
+}  // namespace innik

@@ -1,0 +1,64 @@
+"""Reads an innik model with numpy alone and runs its INN forward once.
+
+    python3 read_model.py MODEL [THETA ...]   (THETA: dof joint angles, rad)
+"""
+import json
+import struct
+import sys
+
+import numpy as np
+
+
+def read_innik(path):
+    with open(path, "rb") as f:
+        n = struct.unpack("<Q", f.read(8))[0]
+        header = json.loads(f.read(n))
+        data = f.read()
+    meta = header.pop("__metadata__")
+    dtypes = {"F32": "<f4", "F64": "<f8", "I64": "<i8"}
+    tensors = {}
+    for name, v in header.items():
+        begin, end = v["data_offsets"]
+        tensors[name] = np.frombuffer(data[begin:end], dtype=dtypes[v["dtype"]]).reshape(v["shape"])
+    return meta, tensors
+
+
+def inn_forward(meta, t, theta):
+    """g(theta) = [x, z] for one joint vector, in float64."""
+    cfg = json.loads(meta["inn"])
+    n, c = cfg["dim"], cfg["clamp"]
+    d1 = n // 2  # u1: the first floor(n/2) entries, u2 the rest
+
+    def subnet(k, j, u):  # dense layers y = u W + b, ReLU between them
+        for layer in range(cfg["hidden_layers"] + 1):
+            u = u @ t[f"block{k}.net{j}.layer{layer}.weight"] + t[f"block{k}.net{j}.layer{layer}.bias"]
+            if layer < cfg["hidden_layers"]:
+                u = np.maximum(u, 0.0)
+        return u
+
+    def soft_clamp(s):
+        return c * (2 / np.pi) * np.arctan(s / c)
+
+    x = np.asarray(theta, dtype=np.float64)
+    for k in range(cfg["blocks"]):
+        u1, u2 = x[:d1], x[d1:]
+        r2 = subnet(k, 2, u2)  # [s2_raw, t2]
+        v1 = u1 * np.exp(soft_clamp(r2[:d1])) + r2[d1:]
+        r1 = subnet(k, 1, v1)  # [s1_raw, t1]
+        v2 = u2 * np.exp(soft_clamp(r1[: n - d1])) + r1[n - d1:]
+        x = np.concatenate([v1, v2])
+        if k < cfg["blocks"] - 1:
+            x = x[t[f"perm{k}"]]  # out[i] = in[perm[i]]
+    return x
+
+
+meta, t = read_innik(sys.argv[1])
+print("robot", meta["robot"])
+print("density", meta["density"])
+print("tensors", len(t))
+for name in ("density.mean", "density.joint_mean"):
+    if name in t:
+        print(name, " ".join(repr(float(v)) for v in t[name]))
+dof = int(meta["dof"])
+theta = [float(v) for v in sys.argv[2:]] or [0.1] * dof
+print("g(theta)", " ".join(repr(float(v)) for v in inn_forward(meta, t, theta)))
