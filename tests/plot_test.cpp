@@ -22,7 +22,7 @@ namespace {
 const std::string kCli = INNIK_CLI;
 const std::string kModels = std::string(INNIK_SOURCE_DIR) + "/models/";
 
-struct Run {
+struct CliRun {
   int status = -1;
   std::string err;
 };
@@ -46,11 +46,11 @@ class PlotTest : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
 
   // Runs `innik ARGS`, stdout discarded, stderr kept.
-  Run innik(const std::string& args) const {
+  CliRun innik(const std::string& args) const {
     const fs::path err = dir_ / "stderr.txt";
     const std::string cmd = "'" + kCli + "' " + args + " >/dev/null 2>'" + err.string() + "'";
     const int raw = std::system(cmd.c_str());
-    Run r;
+    CliRun r;
     r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
     r.err = read_file(err);
     return r;
@@ -144,7 +144,7 @@ void expect_renders(const fs::path& svg) {
 
 TEST_F(PlotTest, SolutionsDrawsEveryArmTwiceSeedAndRefined) {
   const fs::path out = dir_ / "solutions.svg";
-  const Run r = innik("plot solutions --model " + kModels + "planar4-expost.innik --pose 1.5,0.8 -k 7 --out " +
+  const CliRun r = innik("plot solutions --model " + kModels + "planar4-expost.innik --pose 1.5,0.8 -k 7 --out " +
                       out.string());
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string svg = read_file(out);
@@ -163,7 +163,7 @@ TEST_F(PlotTest, SolutionsDrawsEveryArmTwiceSeedAndRefined) {
 
 TEST_F(PlotTest, TrainingOverlaysModelsWithLabels) {
   const fs::path out = dir_ / "training.svg";
-  const Run r = innik("plot training --model " + kModels + "planar4-expost.innik --model " +
+  const CliRun r = innik("plot training --model " + kModels + "planar4-expost.innik --model " +
                       kModels + "planar4-expost-literal.innik --label fixed --label literal "
                       "--x seconds --log-y --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.err;
@@ -179,7 +179,7 @@ TEST_F(PlotTest, TrainingOverlaysModelsWithLabels) {
 
 TEST_F(PlotTest, LatentsShowsTrainingLatentsEllipsesAndSeeds) {
   const fs::path out = dir_ / "latents.svg";
-  const Run r = innik("plot latents --model " + kModels +
+  const CliRun r = innik("plot latents --model " + kModels +
                       "planar4-expost.innik --fit-samples 20000 --points 300 -k 40 --out " +
                       out.string());
   ASSERT_EQ(r.status, 0) << r.err;
@@ -196,7 +196,7 @@ TEST_F(PlotTest, LatentsShowsTrainingLatentsEllipsesAndSeeds) {
 
 TEST_F(PlotTest, LatentsOfSixJointsSaysItShowsTheFirstTwoDimensions) {
   const fs::path out = dir_ / "latents6.svg";
-  const Run r = innik("plot latents --model " + kModels +
+  const CliRun r = innik("plot latents --model " + kModels +
                       "planar6-expost.innik --fit-samples 5000 --points 100 -k 10 --out " +
                       out.string());
   ASSERT_EQ(r.status, 0) << r.err;
@@ -220,7 +220,7 @@ TEST_F(PlotTest, BadInputIsOneLineAndExitStatus2) {
       "plot",
   };
   for (const std::string& args : cases) {
-    const Run r = innik(args);
+    const CliRun r = innik(args);
     EXPECT_EQ(r.status, 2) << args;
     EXPECT_EQ(count(r.err, "\n"), 1) << args << ": " << r.err;
     EXPECT_FALSE(fs::exists(out)) << args;
