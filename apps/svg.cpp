@@ -186,10 +186,13 @@ std::vector<double> log_ticks(double lo, double hi) {
   if (!(hi > lo) || !(lo > 0)) return ticks;
   const int k0 = static_cast<int>(std::floor(std::log10(lo)));
   const int k1 = static_cast<int>(std::ceil(std::log10(hi)));
-  const bool short_span = k1 - k0 <= 2;
+  // Within about a decade 1, 2, 3, 5, 7 of each; within two 1, 2, 5; else 1.
+  const double decades = std::log10(hi / lo);
+  const std::vector<double> factors = decades <= 1.2   ? std::vector<double>{1, 2, 3, 5, 7}
+                                      : decades <= 2.5 ? std::vector<double>{1, 2, 5}
+                                                       : std::vector<double>{1};
   for (int k = k0; k <= k1; ++k) {
-    for (double f : {1.0, 2.0, 5.0}) {
-      if (f != 1.0 && !short_span) continue;
+    for (double f : factors) {
       const double t = f * std::pow(10.0, k);
       if (t >= lo * (1 - 1e-9) && t <= hi * (1 + 1e-9)) ticks.push_back(t);
     }

@@ -132,7 +132,7 @@ struct DataRange {
 };
 
 // Tick positions: about `target` round numbers (1, 2, 5 × 10^k) in [lo, hi];
-// log_ticks: powers of ten (and 2, 5 × 10^k over short spans).
+// log_ticks: powers of ten (and 2, 3, 5, 7 × 10^k over short spans).
 std::vector<double> nice_ticks(double lo, double hi, int target = 6);
 std::vector<double> log_ticks(double lo, double hi);
 
