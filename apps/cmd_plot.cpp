@@ -465,8 +465,6 @@ void run_latents(const LatentsArgs& a) {
 
 void add_plot_command(CLI::App& app) {
   CLI::App* plot = app.add_subcommand("plot", "SVG pictures: solutions, training curves, latents");
-  plot->require_subcommand(1);
-
   auto s = std::make_shared<SolutionsArgs>();
   CLI::App* sol = plot->add_subcommand(
       "solutions", "The arm in each of k solutions for one target: INN seeds beside refined");
@@ -502,6 +500,18 @@ void add_plot_command(CLI::App& app) {
   lat->add_option("--seed", l->seed, "Seed of the latent draws");
   lat->add_option("--out", l->out, "SVG file to write")->required();
   lat->callback([l] { run_latents(*l); });
+
+  // An unknown kind is kept as an extra argument, so the error can name it
+  // (set after the kinds were added: subcommands inherit allow_extras).
+  plot->require_subcommand(0, 1);
+  plot->allow_extras();
+  plot->callback([plot] {
+    if (!plot->get_subcommands().empty()) return;
+    const std::vector<std::string> rest = plot->remaining();
+    throw std::invalid_argument(
+        "plot: " + (rest.empty() ? std::string("no kind given") : "unknown kind '" + rest[0] + "'") +
+        " (expected solutions, training or latents)");
+  });
 }
 
 }  // namespace innik::cli

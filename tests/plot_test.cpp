@@ -142,6 +142,17 @@ void expect_renders(const fs::path& svg) {
   EXPECT_EQ(bytes.substr(1, 3), "PNG");
 }
 
+TEST(SvgCheck, RejectsBrokenDocuments) {
+  EXPECT_TRUE(well_formed_svg("<?xml version=\"1.0\"?>\n<svg a=\"1\"><g><line/></g><text>a &amp; b</text></svg>\n"));
+  EXPECT_FALSE(well_formed_svg("<svg><g></svg>"));             // unclosed group
+  EXPECT_FALSE(well_formed_svg("<svg><line/>"));               // unclosed root
+  EXPECT_FALSE(well_formed_svg("<svg></svg><svg></svg>"));     // two roots
+  EXPECT_FALSE(well_formed_svg("<svg><text>a & b</text></svg>"));  // bare ampersand
+  EXPECT_FALSE(well_formed_svg("<svg><text>a > b</text></svg>"));  // bare '>'
+  EXPECT_FALSE(well_formed_svg("<svg a=\"<\"></svg>"));       // '<' in an attribute
+  EXPECT_FALSE(well_formed_svg("<html></html>"));               // not SVG
+}
+
 TEST_F(PlotTest, SolutionsDrawsEveryArmTwiceSeedAndRefined) {
   const fs::path out = dir_ / "solutions.svg";
   const CliRun r = innik("plot solutions --model " + kModels + "planar4-expost.innik --pose 1.5,0.8 -k 7 --out " +
@@ -218,6 +229,7 @@ TEST_F(PlotTest, BadInputIsOneLineAndExitStatus2) {
       "plot latents --model " + model + " -k 0 --out " + out,
       "plot latents --model " + model + " --pose 1,2,3 --out " + out,
       "plot",
+      "plot solutions --model " + model + " --pose 1,1 --bogus --out " + out,
   };
   for (const std::string& args : cases) {
     const CliRun r = innik(args);
@@ -225,6 +237,10 @@ TEST_F(PlotTest, BadInputIsOneLineAndExitStatus2) {
     EXPECT_EQ(count(r.err, "\n"), 1) << args << ": " << r.err;
     EXPECT_FALSE(fs::exists(out)) << args;
   }
+  EXPECT_NE(innik(cases[0]).err.find("unknown kind 'histogram' (expected solutions, training or "
+                                     "latents)"),
+            std::string::npos);
+  EXPECT_NE(innik(cases[4]).err.find("-k: must be in 1.."), std::string::npos);
 }
 
 }  // namespace
