@@ -158,7 +158,8 @@ void run_solutions(const SolutionsArgs& a) {
   sub.size = 12;
   sub.fill = "#555";
   svg.text(20, 44,
-           "left: the INN's seeds g⁻¹([target, z]), z ~ " + std::string(density_kind_name(model->density->kind())) +
+           "left: the INN's seeds g⁻¹([target, z]), z ~ " +
+               std::string(density_kind_name(model->density->kind())) +
                " ex-post density; right: the same seeds after Ceres refinement",
            sub);
   draw_arm_panel(svg, 70, arm, pose, seeds, palette(1), "seed",
@@ -335,6 +336,9 @@ void run_latents(const LatentsArgs& a) {
   }
   if (a.points < 1) throw std::invalid_argument("--points: must be >= 1");
   if (a.fit_samples < 0) throw std::invalid_argument("--fit-samples: must be >= 0");
+  if (!(a.near > 0) || !std::isfinite(a.near)) {
+    throw std::invalid_argument("--near: must be a finite radius > 0");
+  }
   const IkModel model = load_model(a.model);
   const int m = model.pose_dim(), d = model.latent_dim();
   if (d < 2) throw std::invalid_argument("--model: plot latents needs >= 2 latent dimensions");
@@ -342,13 +346,16 @@ void run_latents(const LatentsArgs& a) {
   // The training set the densities were fitted to, regenerated from the
   // model's recipe (as eval --refit-density does).
   const DataSplits data = dataset_of(model);
-  Dataset fit_set = data.train;
-  if (a.fit_samples > 0 && a.fit_samples < fit_set.size()) {
-    fit_set.theta = data.train.theta.topRows(a.fit_samples);
-    fit_set.pose = data.train.pose.topRows(a.fit_samples);
+  Dataset subset;
+  const Dataset* fit_set = &data.train;
+  if (a.fit_samples > 0 && a.fit_samples < data.train.size()) {
+    subset.theta = data.train.theta.topRows(a.fit_samples);
+    subset.pose = data.train.pose.topRows(a.fit_samples);
+    fit_set = &subset;
   }
-  const auto marginal = fit_expost_density(DensityKind::kGaussian, model.inn, fit_set);
-  const auto conditional = fit_expost_density(DensityKind::kConditionalGaussian, model.inn, fit_set);
+  const auto marginal = fit_expost_density(DensityKind::kGaussian, model.inn, *fit_set);
+  const auto conditional =
+      fit_expost_density(DensityKind::kConditionalGaussian, model.inn, *fit_set);
   const auto& g = dynamic_cast<const Gaussian&>(*marginal);
   const auto& cg = dynamic_cast<const ConditionalGaussian&>(*conditional);
 
@@ -363,8 +370,9 @@ void run_latents(const LatentsArgs& a) {
   for (std::size_t i = 0; i < near_rows.size(); ++i) {
     near_theta.row(static_cast<Eigen::Index>(i)) = data.train.theta.row(near_rows[i]);
   }
-  const RowMatrixXd z_near =
-      near_rows.empty() ? RowMatrixXd(0, d) : RowMatrixXd(forward_inn(model.inn, near_theta).rightCols(d));
+  const RowMatrixXd z_near = near_rows.empty()
+                                 ? RowMatrixXd(0, d)
+                                 : RowMatrixXd(forward_inn(model.inn, near_theta).rightCols(d));
   Rng rng(a.seed);
   const RowMatrixXd seeds_marginal = marginal->sample(rng, a.k);
   const RowMatrixXd seeds_conditional = conditional->sample(rng, a.k, pose);
@@ -406,7 +414,7 @@ void run_latents(const LatentsArgs& a) {
   svg.text(20, 44,
            (d > 2 ? "first two of " + std::to_string(d) + " latent dimensions; " : std::string()) +
                std::to_string(shown) + " of " + std::to_string(data.train.size()) +
-               " training latents; Gaussians fitted to " + std::to_string(fit_set.size()) +
+               " training latents; Gaussians fitted to " + std::to_string(fit_set->size()) +
                "; the model samples from: " + std::string(density_kind_name(model.density->kind())),
            sub);
   svg.text(20, 60,
@@ -508,9 +516,8 @@ void add_plot_command(CLI::App& app) {
   plot->callback([plot] {
     if (!plot->get_subcommands().empty()) return;
     const std::vector<std::string> rest = plot->remaining();
-    throw std::invalid_argument(
-        "plot: " + (rest.empty() ? std::string("no kind given") : "unknown kind '" + rest[0] + "'") +
-        " (expected solutions, training or latents)");
+    const std::string what = rest.empty() ? "no kind given" : "unknown kind '" + rest[0] + "'";
+    throw std::invalid_argument("plot: " + what + " (expected solutions, training or latents)");
   });
 }
 

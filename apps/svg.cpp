@@ -94,11 +94,6 @@ void Svg::polyline(const std::vector<Eigen::Vector2d>& points, const SvgStyle& s
   element("polyline", "points=\"" + points_attr(points) + "\"", style);
 }
 
-void Svg::polygon(const std::vector<Eigen::Vector2d>& points, const SvgStyle& style) {
-  if (points.size() < 3) return;
-  element("polygon", "points=\"" + points_attr(points) + "\"", style);
-}
-
 void Svg::circle(double cx, double cy, double r, const SvgStyle& style) {
   element("circle", "cx=\"" + num(cx) + "\" cy=\"" + num(cy) + "\" r=\"" + num(r) + "\"", style);
 }
@@ -238,8 +233,6 @@ Eigen::Vector2d Axes::px(double x, double y) const {
   const double v = (ty(y) - ty(y0_)) / (ty(y1_) - ty(y0_));
   return {left_ + u * width_, top_ + (1 - v) * height_};
 }
-
-double Axes::px_length(double dx) const { return dx * width_ / (x1_ - x0_); }
 
 void Axes::draw_frame(const std::string& title, const std::string& x_label,
                       const std::string& y_label) {

@@ -42,7 +42,6 @@ class Svg {
 
   void line(double x1, double y1, double x2, double y2, const SvgStyle& style);
   void polyline(const std::vector<Eigen::Vector2d>& points, const SvgStyle& style);
-  void polygon(const std::vector<Eigen::Vector2d>& points, const SvgStyle& style);
   void circle(double cx, double cy, double r, const SvgStyle& style);
   void rect(double x, double y, double w, double h, const SvgStyle& style);
   void text(double x, double y, const std::string& text, const TextStyle& style = {});
@@ -79,8 +78,6 @@ class Axes {
   // Data -> pixel.
   Eigen::Vector2d px(double x, double y) const;
   Eigen::Vector2d px(const Eigen::Vector2d& p) const { return px(p.x(), p.y()); }
-  // Data length -> pixels along x.
-  double px_length(double dx) const;
 
   // Frame, grid, tick labels, axis labels and the title above the box.
   void draw_frame(const std::string& title, const std::string& x_label,

@@ -68,7 +68,8 @@ TEST(DocsTest, MarkedSnippetsAreTheFilesTheyName) {
 }
 
 TEST(DocsTest, MarkerParsingFindsTheBlockAfterTheMarker) {
-  const auto s = snippets_of("text\n<!-- snippet: a.py -->\n```python\nprint(1)\n\nx = 2\n```\nafter\n");
+  const auto s =
+      snippets_of("text\n<!-- snippet: a.py -->\n```python\nprint(1)\n\nx = 2\n```\nafter\n");
   ASSERT_EQ(s.size(), 1u);
   EXPECT_EQ(s.at("a.py"), "print(1)\n\nx = 2\n");
 }

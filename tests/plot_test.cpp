@@ -143,7 +143,8 @@ void expect_renders(const fs::path& svg) {
 }
 
 TEST(SvgCheck, RejectsBrokenDocuments) {
-  EXPECT_TRUE(well_formed_svg("<?xml version=\"1.0\"?>\n<svg a=\"1\"><g><line/></g><text>a &amp; b</text></svg>\n"));
+  EXPECT_TRUE(well_formed_svg(
+      "<?xml version=\"1.0\"?>\n<svg a=\"1\"><g><line/></g><text>a &amp; b</text></svg>\n"));
   EXPECT_FALSE(well_formed_svg("<svg><g></svg>"));             // unclosed group
   EXPECT_FALSE(well_formed_svg("<svg><line/>"));               // unclosed root
   EXPECT_FALSE(well_formed_svg("<svg></svg><svg></svg>"));     // two roots
@@ -155,12 +156,13 @@ TEST(SvgCheck, RejectsBrokenDocuments) {
 
 TEST_F(PlotTest, SolutionsDrawsEveryArmTwiceSeedAndRefined) {
   const fs::path out = dir_ / "solutions.svg";
-  const CliRun r = innik("plot solutions --model " + kModels + "planar4-expost.innik --pose 1.5,0.8 -k 7 --out " +
-                      out.string());
+  const CliRun r = innik("plot solutions --model " + kModels +
+                         "planar4-expost.innik --pose 1.5,0.8 -k 7 --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string svg = read_file(out);
   EXPECT_TRUE(well_formed_svg(svg));
-  EXPECT_EQ(count(svg, "<polyline points=\"") - count(svg, "class=\"arm"), 2);  // workspace circles
+  // Polylines: one per arm and one workspace circle per panel.
+  EXPECT_EQ(count(svg, "<polyline points=\""), 2 * 7 + 2);
   EXPECT_EQ(count(svg, "class=\"arm seed\""), 7);
   EXPECT_EQ(count(svg, "class=\"arm refined\""), 7);
   EXPECT_NE(svg.find("7/7 converged"), std::string::npos);
@@ -223,7 +225,9 @@ TEST_F(PlotTest, BadInputIsOneLineAndExitStatus2) {
       "plot solutions --model " + model + " --pose 1,x --out " + out,
       "plot solutions --model " + model + " --pose 1 --out " + out,
       "plot solutions --model " + model + " --pose 1,1 -k 0 --out " + out,
-      "plot solutions --model " + model + " --pose 1,1 --out " + (dir_ / "no/such/dir.svg").string(),
+      "plot solutions --model " + model + " --pose 1,1 --out " +
+          (dir_ / "no/such/dir.svg").string(),
+      "plot latents --model " + model + " --near -1 --out " + out,
       "plot training --model " + model + " --label a --label b --out " + out,
       "plot training --model " + model + " --x minutes --out " + out,
       "plot latents --model " + model + " -k 0 --out " + out,
