@@ -115,6 +115,7 @@ void draw_arm_panel(Svg& svg, double left, const PlanarChain& arm, const Eigen::
   }
   ax.marker(Eigen::Vector2d::Zero(), 5, filled("#222"));  // the base
   SvgStyle ring = stroked("#c00000", 2);
+  ring.css_class = "target";
   ax.marker(target, 7, ring);
   const Eigen::Vector2d t = ax.px(target);
   svg.line(t.x() - 11, t.y(), t.x() + 11, t.y(), stroked("#c00000", 1.5));
@@ -245,7 +246,8 @@ void draw_curves(Axes& ax, const std::vector<Curve>& curves, bool loss_panel, bo
     SvgStyle dashed = solid;
     dashed.dash = "6 4";
     dashed.stroke_width = 1.5;
-    const SvgStyle dot = filled(solid.stroke);
+    SvgStyle dot = filled(solid.stroke);
+    dot.css_class = "point";
     const Curve& c = curves[i];
     if (loss_panel) {
       ax.plot(c.train_loss, dashed);

@@ -6,7 +6,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -128,6 +130,20 @@ int count(const std::string& s, const std::string& what) {
   return n;
 }
 
+// The numbers of attribute attr in the elements of class css_class.
+std::vector<std::string> attributes(const std::string& svg, const std::string& css_class,
+                                    const std::string& attr) {
+  std::vector<std::string> values;
+  const std::string mark = "class=\"" + css_class + "\"";
+  for (std::size_t at = svg.find(mark); at != std::string::npos; at = svg.find(mark, at + 1)) {
+    const std::size_t begin = svg.rfind('<', at), end = svg.find('>', at);
+    const std::string element = svg.substr(begin, end - begin);
+    const std::size_t a = element.find(" " + attr + "=\"") + attr.size() + 3;
+    values.push_back(element.substr(a, element.find('"', a) - a));
+  }
+  return values;
+}
+
 bool have_rsvg() { return std::system("command -v rsvg-convert >/dev/null 2>&1") == 0; }
 
 // Renders svg to PNG with rsvg-convert; the PNG must exist and be non-empty.
@@ -166,6 +182,26 @@ TEST_F(PlotTest, SolutionsDrawsEveryArmTwiceSeedAndRefined) {
   EXPECT_EQ(count(svg, "class=\"arm seed\""), 7);
   EXPECT_EQ(count(svg, "class=\"arm refined\""), 7);
   EXPECT_NE(svg.find("7/7 converged"), std::string::npos);
+  // Every refined arm ends on the target (the right panel's ring), to the
+  // file's 0.01 px.
+  const auto cx = attributes(svg, "target", "cx"), cy = attributes(svg, "target", "cy");
+  ASSERT_EQ(cx.size(), 2u);
+  for (const std::string& points : attributes(svg, "arm refined", "points")) {
+    const std::string last = points.substr(points.rfind(' ') + 1);
+    const std::size_t comma = last.find(',');
+    EXPECT_NEAR(std::stod(last.substr(0, comma)), std::stod(cx[1]), 0.011) << points;
+    EXPECT_NEAR(std::stod(last.substr(comma + 1)), std::stod(cy[1]), 0.011) << points;
+  }
+  // The unrefined seeds do miss it (RMSE ~0.02 length units, a pixel or two).
+  double worst_miss = 0;
+  for (const std::string& points : attributes(svg, "arm seed", "points")) {
+    const std::string last = points.substr(points.rfind(' ') + 1);
+    const std::size_t comma = last.find(',');
+    const double dx = std::stod(last.substr(0, comma)) - std::stod(cx[0]);
+    const double dy = std::stod(last.substr(comma + 1)) - std::stod(cy[0]);
+    worst_miss = std::max(worst_miss, std::hypot(dx, dy));
+  }
+  EXPECT_GT(worst_miss, 0.5);
   EXPECT_NE(svg.find("target (1.5, 0.8)"), std::string::npos);
   // No temporary file left beside it.
   int files = 0;
@@ -188,6 +224,20 @@ TEST_F(PlotTest, TrainingOverlaysModelsWithLabels) {
   EXPECT_NE(svg.find(">literal</text>"), std::string::npos);
   EXPECT_NE(svg.find("wall time (s)"), std::string::npos);
   if (have_rsvg()) expect_renders(out);
+}
+
+TEST_F(PlotTest, TrainingPerEpochHasAPointPerHistoryEntry) {
+  const fs::path out = dir_ / "epochs.svg";
+  const CliRun r = innik("plot training --model " + kModels + "planar4-expost.innik --out " +
+                         out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string svg = read_file(out);
+  EXPECT_TRUE(well_formed_svg(svg));
+  // 5 epochs: a validation loss and a validation RMSE point for each.
+  EXPECT_EQ(count(svg, "class=\"point\""), 10);
+  EXPECT_EQ(count(svg, "class=\"curve\""), 3);
+  EXPECT_NE(svg.find(">epoch</text>"), std::string::npos);
+  EXPECT_NE(svg.find(">planar4-expost</text>"), std::string::npos);  // default label
 }
 
 TEST_F(PlotTest, LatentsShowsTrainingLatentsEllipsesAndSeeds) {
