@@ -15,7 +15,7 @@ def read_innik(path):
         header = json.loads(f.read(n))
         data = f.read()
     meta = header.pop("__metadata__")
-    dtypes = {"F32": "<f4", "F64": "<f8", "I64": "<i8"}
+    dtypes = {"F32": "<f4", "F64": "<f8", "I64": "<i8", "I32": "<i4", "U8": "u1"}
     tensors = {}
     for name, v in header.items():
         begin, end = v["data_offsets"]
