@@ -7,6 +7,9 @@ add_executable(innik_cli
   cmd_compare.cpp
   cmd_solve.cpp
   cmd_reproduce.cpp
+  cmd_refit.cpp
+  cmd_ablate.cpp
+  density_option.cpp
 )
 set_target_properties(innik_cli PROPERTIES OUTPUT_NAME innik)
 target_link_libraries(innik_cli PRIVATE innik::innik CLI11::CLI11

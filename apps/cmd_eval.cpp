@@ -5,6 +5,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "density_option.hpp"
 #include "innik/expost.hpp"
 #include "innik/metrics.hpp"
 
@@ -34,7 +35,8 @@ void run_eval(const EvalArgs& a) {
   IkModel model = load_model(a.model);
   const DataSplits data = dataset_of(model);
   if (!a.refit.empty()) {
-    model.density = fit_expost_density(density_kind_from_name(a.refit), model.inn, data.train);
+    model.density =
+        fit_expost_density(density_spec_from_cli(a.refit, a.seed), model.inn, data.train);
   }
   EvalOptions o;
   o.samples_per_pose = a.samples_per_pose;
@@ -113,7 +115,8 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--seed", a->seed, "Seed of the latent draws");
   cmd->add_option("--refit-density", a->refit,
                   "Refit this density on the training latents before evaluating "
-                  "(gaussian, conditional-gaussian, standard-normal); the file is unchanged");
+                  "(gaussian, conditional-gaussian, gmm[:K], conditional-gmm[:K], "
+                  "standard-normal); the file is unchanged");
   cmd->add_flag("--json", a->json, "Print JSON");
   cmd->callback([a] { run_eval(*a); });
 }

@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "train_command.hpp"
 #include "common.hpp"
+#include "density_option.hpp"
 #include "innik/expost.hpp"
 #include "innik/metrics.hpp"
 #include "innik/train.hpp"
@@ -107,7 +108,7 @@ void run_train(const TrainArgs& a) {
   if (!o.is_valid(&why)) throw std::invalid_argument(why);
   const std::string density_name =
       !a.density.empty() ? a.density : a.method == "bidirectional" ? "standard-normal" : "gaussian";
-  const DensityKind density_kind = density_kind_from_name(density_name);
+  const ExPostDensitySpec density_spec = density_spec_from_cli(density_name, a.seed);
 
   InnConfig config;
   config.dim = a.dof;
@@ -173,12 +174,12 @@ void run_train(const TrainArgs& a) {
   }
 
   // Step 2 (paper Sec. 3): fit the density to z = g_z(θ) over the training set.
-  GaussianFitReport fit;
+  ExPostFitReport fit;
   IkModel model;
   model.robot = robot;
   model.prior = prior;
   model.inn = inn;
-  model.density = fit_expost_density(density_kind, inn, data.train, &fit);
+  model.density = fit_expost_density(density_spec, inn, data.train, &fit);
   if (fit.regularized && !a.quiet) std::fprintf(stderr, "innik: %s\n", fit.message.c_str());
   model.method = a.method;
   nlohmann::json recipe = {
@@ -188,11 +189,8 @@ void run_train(const TrainArgs& a) {
         {"validation", data_options.validation},
         {"test", data_options.test},
         {"seed", data_options.seed}}},
-      {"density", density_name},
-      {"density_fit",
-       {{"samples", data.train.size()},
-        {"regularized", fit.regularized},
-        {"message", fit.message}}},
+      {"density", density_spec_name(density_spec)},
+      {"density_fit", density_fit_json(density_spec, fit)},
   };
   model.recipe_json = recipe.dump();
   model.summary_json = to_json(summary);
@@ -250,7 +248,9 @@ void add_train_command(CLI::App& app) {
       ->check(CLI::Range(1, 256));
   cmd->add_option("--density", a->density,
                   "Latent density stored in the model: gaussian (ex-post, the paper's INN 2), "
-                  "conditional-gaussian, standard-normal (default for bidirectional: INN 1)");
+                  "conditional-gaussian, gmm[:K], conditional-gmm[:K] (EM mixtures on 65536 "
+                  "training latents, K by BIC over 1..10 unless given), standard-normal "
+                  "(default for bidirectional: INN 1)");
   cmd->add_option("--w-forward", a->w_forward, "bidirectional: weight of L_y (default 5)");
   cmd->add_option("--w-mmd-latent", a->w_mmd_latent, "bidirectional: weight of L_z (default 300)");
   cmd->add_option("--w-mmd-backward", a->w_mmd_backward,

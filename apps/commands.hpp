@@ -12,5 +12,7 @@ void add_eval_command(CLI::App& app);
 void add_compare_command(CLI::App& app);
 void add_solve_command(CLI::App& app);
 void add_reproduce_command(CLI::App& app);
+void add_refit_command(CLI::App& app);
+void add_ablate_command(CLI::App& app);
 
 }  // namespace innik::cli

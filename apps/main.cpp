@@ -23,6 +23,8 @@ int main(int argc, char** argv) {
   innik::cli::add_compare_command(app);
   innik::cli::add_solve_command(app);
   innik::cli::add_reproduce_command(app);
+  innik::cli::add_refit_command(app);
+  innik::cli::add_ablate_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -19,6 +19,7 @@ add_library(innik
   src/atomic_file.cpp
   src/safetensors.cpp
   src/density.cpp
+  src/gaussian_mixture.cpp
   src/solution_metrics.cpp
   src/lookup.cpp
   src/bidirectional.cpp

@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "innik/file_error.hpp"
+#include "innik/gaussian_mixture.hpp"
 #include "innik/version.hpp"
 #include "safetensors.hpp"
 
@@ -71,7 +72,9 @@ IkModel make_model(int dof, DensityKind kind, bool limits = false,
       model.density = std::make_unique<StandardNormal>(d);
       break;
     case DensityKind::kGaussian:
-    case DensityKind::kConditionalGaussian: {
+    case DensityKind::kConditionalGaussian:
+    case DensityKind::kGaussianMixture:
+    case DensityKind::kConditionalGaussianMixture: {
       RowMatrixXd theta(64, dof);
       for (int i = 0; i < theta.rows(); ++i) model.prior.sample(rng, theta.row(i).data());
       RowMat<float> out(theta.rows(), dof);
@@ -80,6 +83,11 @@ IkModel make_model(int dof, DensityKind kind, bool limits = false,
       const RowMatrixXd z = out.rightCols(d).cast<double>();
       if (kind == DensityKind::kGaussian) {
         model.density = std::make_unique<Gaussian>(Gaussian::fit(z));
+      } else if (kind == DensityKind::kGaussianMixture) {
+        model.density = std::make_unique<GaussianMixture>(GaussianMixture::fit(z, 3));
+      } else if (kind == DensityKind::kConditionalGaussianMixture) {
+        model.density = std::make_unique<ConditionalGaussianMixture>(
+            ConditionalGaussianMixture::fit(model.robot->forward_batch(theta), z, 2));
       } else {
         model.density = std::make_unique<ConditionalGaussian>(
             ConditionalGaussian::fit(model.robot->forward_batch(theta), z));
@@ -113,6 +121,24 @@ void expect_same_density(const LatentDensity& a, const LatentDensity& b) {
     const auto& cb = dynamic_cast<const ConditionalGaussian&>(b);
     EXPECT_EQ(ca.joint_mean(), cb.joint_mean());
     EXPECT_EQ(ca.joint_covariance(), cb.joint_covariance());
+  } else if (a.kind() == DensityKind::kGaussianMixture) {
+    const auto& ma = dynamic_cast<const GaussianMixture&>(a);
+    const auto& mb = dynamic_cast<const GaussianMixture&>(b);
+    ASSERT_EQ(ma.components(), mb.components());
+    EXPECT_EQ(ma.weights(), mb.weights());
+    for (int c = 0; c < ma.components(); ++c) {
+      EXPECT_EQ(ma.component(c).mean(), mb.component(c).mean());
+      EXPECT_EQ(ma.component(c).covariance(), mb.component(c).covariance());
+    }
+  } else if (a.kind() == DensityKind::kConditionalGaussianMixture) {
+    const auto& ma = dynamic_cast<const ConditionalGaussianMixture&>(a);
+    const auto& mb = dynamic_cast<const ConditionalGaussianMixture&>(b);
+    ASSERT_EQ(ma.components(), mb.components());
+    EXPECT_EQ(ma.weights(), mb.weights());
+    for (int c = 0; c < ma.components(); ++c) {
+      EXPECT_EQ(ma.component(c).joint_mean(), mb.component(c).joint_mean());
+      EXPECT_EQ(ma.component(c).joint_covariance(), mb.component(c).joint_covariance());
+    }
   }
   // Same parameters must also mean the same draws.
   Rng ra(7), rb(7);
@@ -225,10 +251,36 @@ TEST(ModelFile, RoundTripWithJointLimits) {
 TEST(ModelFile, RoundTripOfEveryDensityKind) {
   for (const DensityKind kind :
        {DensityKind::kStandardNormal, DensityKind::kGaussian,
-        DensityKind::kConditionalGaussian}) {
+        DensityKind::kConditionalGaussian, DensityKind::kGaussianMixture,
+        DensityKind::kConditionalGaussianMixture}) {
     SCOPED_TRACE(density_kind_name(kind));
     const IkModel model = make_model(4, kind);
     expect_same_model(model, round_trip(model));
+  }
+}
+
+// A fitted mixture survives the file bit for bit: parameters, log_prob and
+// draws (500 of them, so that every component is drawn from).
+TEST(ModelFile, MixtureRoundTripSamplesBitExactly) {
+  for (const DensityKind kind :
+       {DensityKind::kGaussianMixture, DensityKind::kConditionalGaussianMixture}) {
+    SCOPED_TRACE(density_kind_name(kind));
+    const IkModel model = make_model(5, kind, /*limits=*/false, /*seed=*/4);
+    const IkModel loaded = round_trip(model);
+    expect_same_model(model, loaded);
+    const TensorFile file = detail::decode_safetensors(encode_model(model), kPath);
+    EXPECT_EQ(file.metadata.at("density"), density_kind_name(kind));
+    EXPECT_EQ(file.tensors.at("density.weights").shape[0],
+              kind == DensityKind::kGaussianMixture ? 3 : 2);
+    const Eigen::VectorXd pose = Eigen::Vector2d(0.9, -0.4);
+    Rng ra(11), rb(11);
+    const RowMatrixXd a = model.density->sample(ra, 500, pose);
+    const RowMatrixXd b = loaded.density->sample(rb, 500, pose);
+    EXPECT_EQ(std::memcmp(a.data(), b.data(), sizeof(double) * a.size()), 0);
+    for (int i = 0; i < 5; ++i) {
+      EXPECT_EQ(model.density->log_prob(a.row(i).data(), pose.data()),
+                loaded.density->log_prob(a.row(i).data(), pose.data()));
+    }
   }
 }
 
@@ -630,6 +682,55 @@ TEST(ModelFile, BadValues) {
   expect_refused_after(make_model(4, DensityKind::kConditionalGaussian),
                        set_f64("density.joint_covariance", 0, -1.0),
                        {"density", "joint_covariance"});
+}
+
+TEST(ModelFile, RefusesBadMixtures) {
+  const IkModel gmm = make_model(4, DensityKind::kGaussianMixture);  // K = 3, d = 2
+  auto set_f64 = [](const std::string& name, std::size_t index, double value) {
+    return [=](TensorFile& f) {
+      std::memcpy(&f.tensors.at(name).bytes[sizeof(double) * index], &value, sizeof value);
+    };
+  };
+  expect_refused_after(gmm, set_f64("density.weights", 0, 0.9), {"weights", "sum to 1"});
+  expect_refused_after(gmm, set_f64("density.weights", 1, -0.1), {"weights", "entry 1"});
+  expect_refused_after(gmm, set_f64("density.weights", 2, std::nan("")),
+                       {"density.weights", "NaN"});
+  expect_refused_after(gmm, set_f64("density.means", 3, kInf), {"density.means"});
+  // Component 1's covariance [[1, 2], [2, 1]]: eigenvalues 3 and -1.
+  expect_refused_after(
+      gmm,
+      [&](TensorFile& f) {
+        for (const auto& [i, v] : std::vector<std::pair<int, double>>{
+                 {4, 1}, {5, 2}, {6, 2}, {7, 1}}) {
+          set_f64("density.covariances", i, v)(f);
+        }
+      },
+      {"covariances", "component 1", "positive definite"});
+  expect_refused_after(gmm, set_f64("density.covariances", 1, 0.123),
+                       {"covariances", "component 0", "symmetric"});
+  expect_refused_after(
+      gmm, [](TensorFile& f) { f.tensors.erase("density.weights"); },
+      {"density.weights", "missing"});
+  expect_refused_after(
+      gmm,
+      [](TensorFile& f) {
+        const std::vector<double> w = {0.5, 0.5};
+        f.tensors["density.weights"] = detail::make_tensor(w.data(), {2});
+      },
+      {"density.means", "shape"});  // K = 2 but 3 means
+  expect_refused_after(
+      gmm,
+      [](TensorFile& f) {
+        const std::vector<double> w(65, 1.0 / 65);
+        f.tensors["density.weights"] = detail::make_tensor(w.data(), {65});
+      },
+      {"density.weights", "1 <= K <= 64"});
+  const IkModel conditional = make_model(4, DensityKind::kConditionalGaussianMixture);
+  expect_refused_after(conditional, set_f64("density.joint_covariances", 16 + 0, -1.0),
+                       {"joint_covariances", "component 1"});
+  expect_refused_after(
+      conditional, [](TensorFile& f) { f.tensors.erase("density.joint_means"); },
+      {"density.joint_means", "missing"});
 }
 
 // ------------------------------------------------------ robustness sweeps

@@ -259,6 +259,10 @@ const char* density_kind_name(DensityKind kind) {
       return "gaussian";
     case DensityKind::kConditionalGaussian:
       return "conditional-gaussian";
+    case DensityKind::kGaussianMixture:
+      return "gmm";
+    case DensityKind::kConditionalGaussianMixture:
+      return "conditional-gmm";
   }
   std::ostringstream msg;
   msg << "kind: expected a DensityKind enumerator, got "
@@ -269,12 +273,13 @@ const char* density_kind_name(DensityKind kind) {
 DensityKind density_kind_from_name(const std::string& name) {
   for (DensityKind kind :
        {DensityKind::kStandardNormal, DensityKind::kGaussian,
-        DensityKind::kConditionalGaussian}) {
+        DensityKind::kConditionalGaussian, DensityKind::kGaussianMixture,
+        DensityKind::kConditionalGaussianMixture}) {
     if (name == density_kind_name(kind)) return kind;
   }
   std::ostringstream msg;
   msg << "name: expected one of standard-normal, gaussian, "
-      << "conditional-gaussian; got '" << name << "'";
+      << "conditional-gaussian, gmm, conditional-gmm; got '" << name << "'";
   fail(msg);
 }
 

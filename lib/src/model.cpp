@@ -23,6 +23,15 @@
 //     density "conditional-gaussian": density.joint_mean [m+d],
 //                                     density.joint_covariance [m+d, m+d]
 //                                     (F64; pose first, then latent)
+//     density "gmm":                  density.weights [K], density.means
+//                                     [K, d], density.covariances [K, d, d]
+//                                     (F64; K from the weights' shape,
+//                                     1 <= K <= kMaxMixtureComponents;
+//                                     weights > 0 summing to 1 within 1e-9)
+//     density "conditional-gmm":      density.weights [K],
+//                                     density.joint_means [K, m+d],
+//                                     density.joint_covariances
+//                                     [K, m+d, m+d] (F64; pose first)
 //     density "standard-normal":      no tensors
 //   No other tensors are allowed.
 //
@@ -33,7 +42,8 @@
 //     dof, pose_dim   decimal integers, must agree with the robot
 //     inn             JSON {"dim", "blocks", "hidden", "hidden_layers",
 //                     "clamp", "seed"} (InnConfig)
-//     density         "standard-normal", "gaussian" or "conditional-gaussian"
+//     density         "standard-normal", "gaussian", "conditional-gaussian",
+//                     "gmm" or "conditional-gmm"
 //     method          how the INN was trained, e.g. "expost"
 //     recipe          JSON text: training options and dataset settings
 //     summary         JSON text: the training summary
@@ -60,6 +70,7 @@
 
 #include "atomic_file.hpp"
 #include "innik/file_error.hpp"
+#include "innik/gaussian_mixture.hpp"
 #include "innik/version.hpp"
 #include "safetensors.hpp"
 
@@ -175,8 +186,9 @@ void add_subnet_specs(int block, int net, int in, int out,
   }
 }
 
+// k: the mixture's component count (ignored for the other kinds).
 std::vector<TensorSpec> expected_tensors(const InnConfig& config, int n, int m,
-                                         DensityKind kind) {
+                                         DensityKind kind, int k) {
   std::vector<TensorSpec> specs;
   const int d1 = n / 2, d2 = n - d1;
   for (int k = 0; k < config.blocks; ++k) {
@@ -200,6 +212,16 @@ std::vector<TensorSpec> expected_tensors(const InnConfig& config, int n, int m,
     case DensityKind::kConditionalGaussian:
       specs.push_back({"density.joint_mean", DType::F64, {n}});
       specs.push_back({"density.joint_covariance", DType::F64, {n, n}});
+      break;
+    case DensityKind::kGaussianMixture:
+      specs.push_back({"density.weights", DType::F64, {k}});
+      specs.push_back({"density.means", DType::F64, {k, d}});
+      specs.push_back({"density.covariances", DType::F64, {k, d, d}});
+      break;
+    case DensityKind::kConditionalGaussianMixture:
+      specs.push_back({"density.weights", DType::F64, {k}});
+      specs.push_back({"density.joint_means", DType::F64, {k, n}});
+      specs.push_back({"density.joint_covariances", DType::F64, {k, n, n}});
       break;
   }
   return specs;
@@ -317,6 +339,30 @@ class Decoder {
     }
   }
 
+  // A mixture's component count K, from the shape of density.weights (which
+  // must be F64 [K] with 1 <= K <= kMaxMixtureComponents); 0 for the other
+  // kinds. Read before the other tensors are checked, since their shapes
+  // depend on it.
+  int mixture_components(DensityKind kind) const {
+    if (kind != DensityKind::kGaussianMixture &&
+        kind != DensityKind::kConditionalGaussianMixture) {
+      return 0;
+    }
+    const auto it = file_.tensors.find("density.weights");
+    if (it == file_.tensors.end()) {
+      throw fail("tensor \"density.weights\" is missing (density " +
+                 quote(meta("density")) + ")");
+    }
+    const Tensor& weights = it->second;
+    if (weights.dtype != DType::F64 || weights.shape.size() != 1 ||
+        weights.shape[0] < 1 || weights.shape[0] > kMaxMixtureComponents) {
+      throw fail("tensor \"density.weights\" has shape " + shape_text(weights.shape) +
+                 ", expected F64 [K] with 1 <= K <= " +
+                 std::to_string(kMaxMixtureComponents));
+    }
+    return static_cast<int>(weights.shape[0]);
+  }
+
   // Every expected tensor present with its dtype and shape, nothing else.
   void check_tensors(const std::vector<TensorSpec>& specs) const {
     std::set<std::string> names;
@@ -407,7 +453,7 @@ class Decoder {
     }
   }
 
-  std::unique_ptr<LatentDensity> density(DensityKind kind, int n, int m) const {
+  std::unique_ptr<LatentDensity> density(DensityKind kind, int n, int m, int k) const {
     const int d = n - m;
     try {
       switch (kind) {
@@ -420,6 +466,14 @@ class Decoder {
           return std::make_unique<ConditionalGaussian>(
               m, f64("density.joint_mean", {n}),
               matrix("density.joint_covariance", n));
+        case DensityKind::kGaussianMixture:
+          return std::make_unique<GaussianMixture>(f64("density.weights", {k}),
+                                                   rows("density.means", k, d),
+                                                   matrices("density.covariances", k, d));
+        case DensityKind::kConditionalGaussianMixture:
+          return std::make_unique<ConditionalGaussianMixture>(
+              m, f64("density.weights", {k}), rows("density.joint_means", k, n),
+              matrices("density.joint_covariances", k, n));
       }
     } catch (const std::invalid_argument& e) {
       throw fail(std::string("density: ") + e.what());
@@ -487,6 +541,27 @@ class Decoder {
     return Eigen::Map<const RowMatrixXd>(v.data(), size, size);
   }
 
+  // The k rows of a [k, size] tensor.
+  std::vector<Eigen::VectorXd> rows(const std::string& name, int k, int size) const {
+    const std::vector<double> v = detail::read_f64(file_, name, {k, size}, path_);
+    std::vector<Eigen::VectorXd> out;
+    for (int c = 0; c < k; ++c) {
+      out.push_back(Eigen::Map<const Eigen::VectorXd>(v.data() + std::size_t(c) * size, size));
+    }
+    return out;
+  }
+
+  // The k size×size matrices of a [k, size, size] tensor (each row-major).
+  std::vector<Eigen::MatrixXd> matrices(const std::string& name, int k, int size) const {
+    const std::vector<double> v = detail::read_f64(file_, name, {k, size, size}, path_);
+    std::vector<Eigen::MatrixXd> out;
+    for (int c = 0; c < k; ++c) {
+      out.push_back(Eigen::Map<const RowMatrixXd>(
+          v.data() + std::size_t(c) * size * size, size, size));
+    }
+    return out;
+  }
+
   // Joint limits may be infinite, which read_f64 refuses; NaN is not.
   Eigen::VectorXd limits(const std::string& name, int n) const {
     const Tensor& tensor = file_.tensors.at(name);  // checked by check_tensors
@@ -520,13 +595,14 @@ IkModel decode_checked(std::string_view bytes, const std::string& path) {
   const DensityKind kind = decoder.density_kind();
   // Before anything is allocated from the config, so the file's own size
   // bounds what loading it costs.
-  decoder.check_tensors(expected_tensors(config, n, m, kind));
+  const int components = decoder.mixture_components(kind);
+  decoder.check_tensors(expected_tensors(config, n, m, kind, components));
 
   IkModel model;
   model.robot = std::move(robot);
   model.inn = decoder.inn(config);
   model.prior = decoder.prior(n);
-  model.density = decoder.density(kind, n, m);
+  model.density = decoder.density(kind, n, m, components);
   model.method = decoder.meta("method");
   model.recipe_json = decoder.json_text("recipe");
   model.summary_json = decoder.json_text("summary");
@@ -552,6 +628,15 @@ void add_vector(TensorFile* file, const std::string& name,
   file->tensors[name] = detail::make_tensor(vector.data(), {vector.size()});
 }
 
+void append_vector(std::vector<double>* out, const Eigen::VectorXd& v) {
+  out->insert(out->end(), v.data(), v.data() + v.size());
+}
+
+void append_matrix(std::vector<double>* out, const Eigen::MatrixXd& matrix) {
+  const RowMatrixXd row_major = matrix;  // the file is row-major
+  out->insert(out->end(), row_major.data(), row_major.data() + row_major.size());
+}
+
 void add_density(TensorFile* file, const LatentDensity& density) {
   switch (density.kind()) {
     case DensityKind::kStandardNormal:
@@ -568,6 +653,35 @@ void add_density(TensorFile* file, const LatentDensity& density) {
       if (conditional == nullptr) break;
       add_vector(file, "density.joint_mean", conditional->joint_mean());
       add_matrix(file, "density.joint_covariance", conditional->joint_covariance());
+      return;
+    }
+    case DensityKind::kGaussianMixture: {
+      const auto* mixture = dynamic_cast<const GaussianMixture*>(&density);
+      if (mixture == nullptr) break;
+      const int k = mixture->components(), d = mixture->dim();
+      std::vector<double> means, covs;
+      for (int c = 0; c < k; ++c) {
+        append_vector(&means, mixture->component(c).mean());
+        append_matrix(&covs, mixture->component(c).covariance());
+      }
+      add_vector(file, "density.weights", mixture->weights());
+      file->tensors["density.means"] = detail::make_tensor(means.data(), {k, d});
+      file->tensors["density.covariances"] = detail::make_tensor(covs.data(), {k, d, d});
+      return;
+    }
+    case DensityKind::kConditionalGaussianMixture: {
+      const auto* mixture = dynamic_cast<const ConditionalGaussianMixture*>(&density);
+      if (mixture == nullptr) break;
+      const int k = mixture->components(), n = mixture->pose_dim() + mixture->dim();
+      std::vector<double> means, covs;
+      for (int c = 0; c < k; ++c) {
+        append_vector(&means, mixture->component(c).joint_mean());
+        append_matrix(&covs, mixture->component(c).joint_covariance());
+      }
+      add_vector(file, "density.weights", mixture->weights());
+      file->tensors["density.joint_means"] = detail::make_tensor(means.data(), {k, n});
+      file->tensors["density.joint_covariances"] =
+          detail::make_tensor(covs.data(), {k, n, n});
       return;
     }
   }

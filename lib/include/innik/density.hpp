@@ -23,9 +23,18 @@
 
 namespace innik {
 
-enum class DensityKind { kStandardNormal, kGaussian, kConditionalGaussian };
+// kGaussianMixture and kConditionalGaussianMixture are the EM-fitted
+// mixtures of gaussian_mixture.hpp.
+enum class DensityKind {
+  kStandardNormal,
+  kGaussian,
+  kConditionalGaussian,
+  kGaussianMixture,
+  kConditionalGaussianMixture,
+};
 
-// "standard-normal", "gaussian" or "conditional-gaussian". Throws
+// "standard-normal", "gaussian", "conditional-gaussian", "gmm" or
+// "conditional-gmm". Throws
 // std::invalid_argument naming "kind" for a value outside the enum.
 const char* density_kind_name(DensityKind kind);
 // Inverse of density_kind_name. Throws std::invalid_argument naming "name"
