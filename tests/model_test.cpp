@@ -272,10 +272,13 @@ TEST(ModelFile, MixtureRoundTripSamplesBitExactly) {
     EXPECT_EQ(file.metadata.at("density"), density_kind_name(kind));
     EXPECT_EQ(file.tensors.at("density.weights").shape[0],
               kind == DensityKind::kGaussianMixture ? 3 : 2);
-    const Eigen::VectorXd pose = Eigen::Vector2d(0.9, -0.4);
+    const Eigen::VectorXd pose =
+        model.density->conditional() ? Eigen::VectorXd(Eigen::Vector2d(0.9, -0.4))
+                                     : Eigen::VectorXd();
     Rng ra(11), rb(11);
     const RowMatrixXd a = model.density->sample(ra, 500, pose);
     const RowMatrixXd b = loaded.density->sample(rb, 500, pose);
+    ASSERT_EQ(a.rows(), 500);
     EXPECT_EQ(std::memcmp(a.data(), b.data(), sizeof(double) * a.size()), 0);
     for (int i = 0; i < 5; ++i) {
       EXPECT_EQ(model.density->log_prob(a.row(i).data(), pose.data()),
