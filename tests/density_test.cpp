@@ -106,9 +106,13 @@ Eigen::MatrixXd joint_cov4() {
 TEST(DensityKindTest, NamesRoundTrip) {
   for (DensityKind kind :
        {DensityKind::kStandardNormal, DensityKind::kGaussian,
-        DensityKind::kConditionalGaussian}) {
+        DensityKind::kConditionalGaussian, DensityKind::kGaussianMixture,
+        DensityKind::kConditionalGaussianMixture}) {
     EXPECT_EQ(density_kind_from_name(density_kind_name(kind)), kind);
   }
+  EXPECT_STREQ(density_kind_name(DensityKind::kGaussianMixture), "gmm");
+  EXPECT_STREQ(density_kind_name(DensityKind::kConditionalGaussianMixture),
+               "conditional-gmm");
   EXPECT_STREQ(density_kind_name(DensityKind::kStandardNormal),
                "standard-normal");
   EXPECT_STREQ(density_kind_name(DensityKind::kGaussian), "gaussian");
@@ -118,13 +122,15 @@ TEST(DensityKindTest, NamesRoundTrip) {
 
 TEST(DensityKindTest, UnknownNameListsValidNames) {
   try {
-    density_kind_from_name("gmm");
+    // ("gmm" was the unknown name here until the mixtures made it valid.)
+    density_kind_from_name("flow");
     FAIL() << "expected std::invalid_argument";
   } catch (const std::invalid_argument& e) {
     EXPECT_THAT(e.what(), HasSubstr("name"));
     EXPECT_THAT(e.what(), HasSubstr("standard-normal"));
     EXPECT_THAT(e.what(), HasSubstr("conditional-gaussian"));
-    EXPECT_THAT(e.what(), HasSubstr("'gmm'"));
+    EXPECT_THAT(e.what(), HasSubstr("conditional-gmm"));
+    EXPECT_THAT(e.what(), HasSubstr("'flow'"));
   }
 }
 

@@ -3,8 +3,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
+#include <new>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -12,6 +15,19 @@
 
 #include "expect_invalid.hpp"
 #include "innik/expost.hpp"
+
+// Counts operator new calls (std::vector, std::string, make_unique...) so
+// that a test can assert that sample() allocates nothing. Eigen's own
+// buffers use malloc directly; the sampling code has none (only std::array).
+std::atomic<long> g_new_calls{0};
+
+void* operator new(std::size_t size) {
+  ++g_new_calls;
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace innik {
 namespace {
@@ -351,6 +367,27 @@ TEST(ConditionalGaussianMixture, SampleNeedsAPose) {
   expect_invalid([&] { mix.sample(rng, 2, nullptr, out); }, "pose");
   expect_invalid([&] { mix.sample(rng, 2, Eigen::VectorXd(1)); }, "pose");
   expect_invalid([&] { mix.conditional_weights(Eigen::Vector3d(0, 0, 0)); }, "pose");
+}
+
+TEST(GaussianMixture, SampleDoesNotAllocate) {
+  const GaussianMixture mix = known_mixture();
+  const std::vector<JointComponent> parts = joint_components();
+  const ConditionalGaussianMixture cond(2, Eigen::Vector2d(0.5, 0.5),
+                                        {parts[0].mean, parts[1].mean},
+                                        {parts[0].cov, parts[1].cov});
+  Rng rng(3);
+  double out[2 * 50];
+  const double pose[2] = {0.5, 0.1};
+  const long before = g_new_calls.load();
+  mix.sample(rng, 50, nullptr, out);
+  cond.sample(rng, 50, pose, out);
+  const double lp = mix.log_prob(out, nullptr) + cond.log_prob(out, pose);
+  EXPECT_EQ(g_new_calls.load() - before, 0);
+  EXPECT_TRUE(std::isfinite(lp));
+  // The counter does count (a direct call, which cannot be elided).
+  void* p = ::operator new(16);
+  EXPECT_EQ(g_new_calls.load() - before, 1);
+  ::operator delete(p);
 }
 
 // ------------------------------------------------------------- specs
