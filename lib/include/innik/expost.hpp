@@ -18,7 +18,8 @@ namespace innik {
 //   kConditionalGaussian joint Gaussian on [x, z], sampled as z | x
 //   kGaussianMixture, kConditionalGaussianMixture
 //                        EM mixtures as fit_expost_density(spec) with the
-//                        default spec (K by BIC)
+//                        default spec (K by BIC, every training row: slow
+//                        for 10^6 rows; set spec.max_samples instead)
 //   kStandardNormal      N(0, I), nothing fitted (INN 1's protocol)
 // report (optional) says whether the covariance had to be regularised.
 std::unique_ptr<LatentDensity> fit_expost_density(DensityKind kind, const Inn<float>& inn,
