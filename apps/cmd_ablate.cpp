@@ -179,7 +179,7 @@ void run_ablate(const AblateArgs& a) {
                         : "Gaussians fitted on all training latents, mixtures on the first " +
                               std::to_string(kMixtureSamples);
   std::printf("first %lld test poses x k = %d, seed %llu; %s, K by BIC over 1..10 unless "
-              "given; reference posterior %lld prior draws, radius %g\n",
+              "given; reference posterior %lld prior draws, radius %g\n\n",
               static_cast<long long>(a.poses), a.k, static_cast<unsigned long long>(a.seed),
               fitted.c_str(), static_cast<long long>(a.reference_samples),
               ReferencePosteriorOptions{}.radius);

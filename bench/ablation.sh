@@ -13,5 +13,5 @@ trap 'rm -rf "$tmp"' EXIT
 for dof in 4 5 6; do
   "$innik" ablate --dof "$dof" --poses "$poses" --models-dir "$here/models" > "$tmp/$dof.md"
 done
-head -n 3 "$tmp/4.md"
-for dof in 4 5 6; do tail -n +4 "$tmp/$dof.md"; done
+head -n 4 "$tmp/4.md"
+for dof in 4 5 6; do tail -n +5 "$tmp/$dof.md"; done
