@@ -9,6 +9,9 @@ add_executable(innik_cli
   cmd_reproduce.cpp
   cmd_plot.cpp
   svg.cpp
+  cmd_refit.cpp
+  cmd_ablate.cpp
+  density_option.cpp
 )
 set_target_properties(innik_cli PROPERTIES OUTPUT_NAME innik)
 target_link_libraries(innik_cli PRIVATE innik::innik CLI11::CLI11

@@ -13,5 +13,7 @@ void add_compare_command(CLI::App& app);
 void add_solve_command(CLI::App& app);
 void add_reproduce_command(CLI::App& app);
 void add_plot_command(CLI::App& app);
+void add_refit_command(CLI::App& app);
+void add_ablate_command(CLI::App& app);
 
 }  // namespace innik::cli
