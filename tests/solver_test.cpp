@@ -154,6 +154,34 @@ TEST_F(SolverTest, ConcurrentAndBatchEqualSerial) {
   }
 }
 
+TEST_F(SolverTest, AReusedWorkspaceFollowsTheModelItServes) {
+  // The tiny trained model and a committed one of another width, in turns
+  // on one workspace (and on solve()'s per-thread one): each call equals a
+  // call on a fresh workspace.
+  auto other = std::make_shared<IkModel>(
+      load_model(std::string(INNIK_SOURCE_DIR) + "/models/planar4-expost.innik"));
+  ASSERT_NE(other->inn.config().hidden, model_->inn.config().hidden);
+  ASSERT_NE(other->inn.config().blocks, model_->inn.config().blocks);
+  const IkSolver a(model_), b(other);
+  SolveWorkspace ws;
+  Solutions out;
+  const Eigen::Vector2d pose(1.2, 0.9);
+  for (int round = 0; round < 2; ++round) {
+    for (const IkSolver* s : {&a, &b}) {
+      s->solve(pose, 6, out, ws);
+      SolveWorkspace fresh_ws;
+      Solutions fresh;
+      s->solve(pose, 6, fresh, fresh_ws);
+      const Solutions returned = s->solve(pose, 6);
+      for (int i = 0; i < 6; ++i) {
+        EXPECT_EQ(out.solutions[i].seed, fresh.solutions[i].seed);
+        EXPECT_EQ(returned.solutions[i].seed, fresh.solutions[i].seed);
+        EXPECT_EQ(out.solutions[i].joints, fresh.solutions[i].joints);
+      }
+    }
+  }
+}
+
 TEST_F(SolverTest, BadInputNamesTheArgument) {
   const IkSolver solver(model_);
   expect_invalid([&] { solver.solve(Eigen::Vector2d(NAN, 0), 3); }, "pose[0]");

@@ -89,7 +89,10 @@ T Inn<T>::clamp(T s_raw) const {
 
 template <typename T>
 void Inn<T>::resize(Workspace& ws, Eigen::Index batch) const {
-  if (ws.batch == batch) return;
+  if (ws.batch == batch && ws.dim == config_.dim && ws.blocks_sized == config_.blocks &&
+      ws.hidden == config_.hidden && ws.hidden_layers == config_.hidden_layers) {
+    return;
+  }
   const int n = dim();
   ws.blocks.resize(blocks_.size());
   for (std::size_t k = 0; k < blocks_.size(); ++k) {
@@ -110,6 +113,10 @@ void Inn<T>::resize(Workspace& ws, Eigen::Index batch) const {
   ws.d_cur.resize(batch, n);
   ws.d_prev.resize(batch, n);
   ws.batch = batch;
+  ws.dim = config_.dim;
+  ws.blocks_sized = config_.blocks;
+  ws.hidden = config_.hidden;
+  ws.hidden_layers = config_.hidden_layers;
 }
 
 namespace {

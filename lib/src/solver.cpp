@@ -72,9 +72,21 @@ void IkSolver::check_pose(const Eigen::VectorXd& pose) const {
 }
 
 Solutions IkSolver::solve(const Eigen::VectorXd& pose, int k) const {
+  // One workspace per thread, reused from call to call: fresh buffers cost
+  // more than the solve itself at large k (each large allocation is a fresh
+  // mapping whose pages fault in: 4x the time at k = 100). Workspaces follow
+  // the network they are used with, so one serves every model. Beyond
+  // kKeptK rows the buffers are not kept (a 128-wide net at k = 10^5 would
+  // hold on to about a gigabyte).
+  constexpr int kKeptK = 4096;
+  thread_local SolveWorkspace kept;
   Solutions out;
-  SolveWorkspace ws;
-  solve(pose, k, out, ws);
+  if (k <= kKeptK) {
+    solve(pose, k, out, kept);
+  } else {
+    SolveWorkspace once;
+    solve(pose, k, out, once);
+  }
   return out;
 }
 

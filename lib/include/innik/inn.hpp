@@ -71,6 +71,9 @@ class Inn {
     std::vector<Block> blocks;
     RowMat<T> d_cur, d_prev;      // gradient flowing between blocks
     Eigen::Index batch = -1;
+    // The network shape it was sized for: a workspace handed to another
+    // network is resized, never used with the wrong layout.
+    int dim = -1, blocks_sized = -1, hidden = -1, hidden_layers = -1;
   };
   void resize(Workspace& ws, Eigen::Index batch) const;
 
