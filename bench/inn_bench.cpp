@@ -101,6 +101,7 @@ void pass(benchmark::State& state, bool inverse) {
     }
     benchmark::DoNotOptimize(out.data());
   };
+  run_inn();  // sizes the workspace outside the timed loop
   for (auto _ : state) run_inn();
   // Both timed here, back to back, so that the ratio comes from one run.
   const double t_inn = seconds_per_call(run_inn);

@@ -26,7 +26,8 @@ def main(path):
     for b in rows(runs["inn"], "BM_Inn"):
         w, batch = re.findall(r"width:(\d+)/batch:(\d+)", b["name"])[0]
         kind = "inverse" if "Inverse" in b["name"] else "forward"
-        print(f"| {kind} | {w} | {batch} | {b['items_per_second']:.3g} | {b['inn_us']:.4g} | "
+        per_second = int(batch) / (b["inn_us"] * 1e-6)  # thread CPU time per call
+        print(f"| {kind} | {w} | {batch} | {per_second:.3g} | {b['inn_us']:.4g} | "
               f"{b['gemm_us']:.4g} | {b['gemm_ratio']:.2f} |")
 
     print("\n### Training step, batch 500 (`innik_train_bench`)\n")
