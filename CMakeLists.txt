@@ -13,6 +13,8 @@ endif()
 option(INNIK_BUILD_TESTS "Build the GoogleTest suite" ${INNIK_TOP_LEVEL})
 option(INNIK_BUILD_APPS "Build the innik command-line tool" ${INNIK_TOP_LEVEL})
 option(INNIK_BUILD_BENCHMARKS "Build the Google Benchmark programs" ${INNIK_TOP_LEVEL})
+# libFuzzer binaries for the file loaders (clang; scripts/sanitize fuzz).
+option(INNIK_FUZZ "Build the libFuzzer targets under tests/fuzz" OFF)
 option(INNIK_NATIVE "Compile for this CPU (-march=native: AVX-512 or AVX2 GEMMs)" ON)
 # Off by default: on this project's 2-vCPU machines a 2-thread Eigen GEMM ran
 # slower than one thread (19.5 vs 34.5 GFLOP/s), and OpenMP teams started

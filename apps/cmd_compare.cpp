@@ -207,7 +207,8 @@ void add_compare_command(CLI::App& app) {
       ->check(CLI::Range(1, SolveOptions::kMaxSolutions));
   cmd->add_option("--seed", a->seed,
                   "Seed of the latent draws, the Newton-Raphson starts "
-                  "and the reference posterior");
+                  "and the reference posterior")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--reference-samples", a->reference_samples,
                   "Prior draws of the reference posterior (rejection sampling)")
       ->check(CLI::Range(std::int64_t{1000}, std::int64_t{1} << 31));

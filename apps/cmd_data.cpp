@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "common.hpp"
 #include "innik/dataset.hpp"
 
 namespace innik::cli {
@@ -28,6 +29,7 @@ nlohmann::json stats_json(const ColumnStats& s) {
 }
 
 void run_data(const DataArgs& args) {
+  if (!args.out.empty()) check_output_path("--out", args.out);
   const PlanarChain arm = paper_arm(args.dof);
   const JointPrior prior = JointPrior::paper(args.dof);
   DatasetOptions options;
@@ -95,7 +97,8 @@ void add_data_command(CLI::App& app) {
   cmd->add_option("--samples", args->samples,
                   "Total samples (10^4 validation and 10^4 test are set aside)")
       ->check(CLI::Range(std::int64_t{20003}, std::int64_t{1} << 31));
-  cmd->add_option("--seed", args->seed, "Random seed");
+  cmd->add_option("--seed", args->seed, "Random seed")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--threads", args->threads, "Threads (0 = all cores; results do not depend on it)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--out", args->out, "Write the dataset cache file here");

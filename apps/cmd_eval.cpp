@@ -110,7 +110,8 @@ void add_eval_command(CLI::App& app) {
       ->check(CLI::Range(1, 100000));
   cmd->add_option("--poses", a->poses, "Evaluate only the first N test poses (0: all)")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--seed", a->seed, "Seed of the latent draws");
+  cmd->add_option("--seed", a->seed, "Seed of the latent draws")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--refit-density", a->refit,
                   "Refit this density on the training latents before evaluating "
                   "(gaussian, conditional-gaussian, standard-normal); the file is unchanged");

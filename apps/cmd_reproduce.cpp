@@ -65,6 +65,9 @@ void run_reproduce(const ReproduceArgs& a) {
     }
     dir = tmpl;
   }
+  if (fs::exists(dir) && !fs::is_directory(dir)) {
+    throw std::invalid_argument("--models: '" + dir + "' is not a directory");
+  }
   fs::create_directories(dir);
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<Cell> cells;
@@ -162,11 +165,13 @@ void add_reproduce_command(CLI::App& app) {
   auto a = std::make_shared<ReproduceArgs>();
   CLI::App* cmd = app.add_subcommand(
       "reproduce", "Reproduce the paper's Table 1 from the committed models (or train them)");
-  cmd->add_option("--models", a->models,
+  auto* models = cmd->add_option("--models", a->models,
                   "Directory of planar{4,5,6}-{bidirectional,expost-literal,expost}.innik; "
                   "missing models are trained there (long)");
+  // --quick trains into a private temporary directory: --models would be ignored.
   cmd->add_flag("--quick", a->quick,
-                "Train small models from scratch in a temporary directory (a few minutes)");
+                "Train small models from scratch in a temporary directory (a few minutes)")
+      ->excludes(models);
   cmd->add_flag("--retrain", a->retrain, "Train every model again, even when present");
   cmd->add_flag("--json", a->json, "Print JSON");
   cmd->callback([a] { run_reproduce(*a); });

@@ -79,12 +79,17 @@ void add_solve_command(CLI::App& app) {
   cmd->add_option("--model", a->model, "Model file")->required();
   cmd->add_option("--pose", a->pose, "Target pose, comma-separated (x,y for a planar arm)")
       ->required();
-  cmd->add_option("-k", a->k, "Number of solutions");
-  cmd->add_option("--seed", a->seed, "Seed of the latent draws");
-  cmd->add_option("--backend", a->backend, "Refinement: tiny (ceres::TinySolver) or ceres");
-  cmd->add_option("--seed-pull", a->seed_pull, "Weight of a pull towards each seed (diversity)");
+  cmd->add_option("-k", a->k, "Number of solutions")
+      ->check(CLI::Range(1, SolveOptions::kMaxSolutions));
+  cmd->add_option("--seed", a->seed, "Seed of the latent draws")
+      ->check(CLI::NonNegativeNumber);
+  auto* backend =
+      cmd->add_option("--backend", a->backend, "Refinement: tiny (ceres::TinySolver) or ceres");
+  auto* pull =
+      cmd->add_option("--seed-pull", a->seed_pull, "Weight of a pull towards each seed (diversity)");
   cmd->add_option("--tolerance", a->tolerance, "Converged when the error is below this");
-  cmd->add_flag("--no-refine", a->no_refine, "The INN's seeds only");
+  // Refinement settings without refinement are a mistake, not a no-op.
+  cmd->add_flag("--no-refine", a->no_refine, "The INN's seeds only")->excludes(backend)->excludes(pull);
   cmd->add_flag("--json", a->json, "Print JSON");
   cmd->callback([a] { run_solve(*a); });
 }

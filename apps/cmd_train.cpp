@@ -95,6 +95,9 @@ void run_train(const TrainArgs& a) {
   if (o.checkpoint_path == a.out) {
     throw std::invalid_argument("--checkpoint: must differ from --out (" + a.out + ")");
   }
+  check_output_path("--out", a.out);
+  check_output_path("--checkpoint", o.checkpoint_path);
+  if (!a.data_cache.empty()) check_output_path("--data-cache", a.data_cache);
   o.checkpoint_minutes = a.checkpoint_minutes;
   o.resume_from = a.resume;
   set_optimizer(a.optimizer, o);
@@ -245,7 +248,8 @@ void add_train_command(CLI::App& app) {
                   "(default: method's)");
   cmd->add_option("--samples", a->samples, "Dataset size (paper: 2^20)")
       ->check(CLI::Range(std::int64_t{1000}, std::int64_t{1} << 31));
-  cmd->add_option("--seed", a->seed, "Seed of the dataset, the weights and the shuffling");
+  cmd->add_option("--seed", a->seed, "Seed of the dataset, the weights and the shuffling")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--threads", a->threads, "Threads (1 gives bit-identical runs)")
       ->check(CLI::Range(1, 256));
   cmd->add_option("--density", a->density,

@@ -3,6 +3,7 @@
 #include <csignal>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <sstream>
 #include <stdexcept>
 #include <unistd.h>
@@ -61,6 +62,19 @@ Eigen::VectorXd parse_pose(const std::string& text, int size) {
                                 " comma-separated values, got '" + text + "'");
   }
   return Eigen::Map<Eigen::VectorXd>(values.data(), size);
+}
+
+void check_output_path(const std::string& option, const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) {
+    throw std::invalid_argument(option + ": '" + path + "' is a directory, expected a file name");
+  }
+  const fs::path parent = fs::path(path).parent_path();
+  if (!parent.empty() && !fs::is_directory(parent, ec)) {
+    throw std::invalid_argument(option + ": directory '" + parent.string() + "' of '" + path +
+                                "' does not exist");
+  }
 }
 
 DatasetOptions dataset_options_of(const IkModel& model) {

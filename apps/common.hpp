@@ -21,6 +21,11 @@ void restore_interrupt_handlers();
 // holds exactly `size` finite numbers.
 Eigen::VectorXd parse_pose(const std::string& text, int size);
 
+// Throws std::invalid_argument naming `option` unless `path` can be written:
+// not a directory, in a directory that exists. Checked before long work so
+// that a typo does not cost a whole training run.
+void check_output_path(const std::string& option, const std::string& path);
+
 // The dataset settings a model was trained with (its recipe's "dataset"),
 // and the dataset they generate.
 DatasetOptions dataset_options_of(const IkModel& model);

@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <exception>
 #include <iostream>
+#include <string>
 
 #include <Eigen/Core>
 
@@ -23,6 +24,22 @@ int main(int argc, char** argv) {
   innik::cli::add_compare_command(app);
   innik::cli::add_solve_command(app);
   innik::cli::add_reproduce_command(app);
+  // CLI11 would only say "a subcommand is required" for `innik fly`.
+  if (argc > 1) {
+    const std::string first = argv[1];
+    bool known = first == "-h" || first == "--help" || first == "--version";
+    std::string names;
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      known = known || sub->get_name() == first;
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) {
+      std::cerr << "innik: '" << first << "' is not an innik command (expected one of " << names
+                << "; see innik --help)
+";
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

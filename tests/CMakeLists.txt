@@ -34,3 +34,19 @@ innik_add_test(lookup)
 innik_add_test(bidirectional)
 innik_add_test(golden)
 innik_add_test(nlopt)
+
+# The command line as a real process (needs the innik binary).
+if(TARGET innik_cli)
+  innik_add_test(cli_bad_input)
+  add_dependencies(innik_cli_bad_input_test innik_cli)
+  target_compile_definitions(innik_cli_bad_input_test PRIVATE
+    INNIK_CLI_PATH="$<TARGET_FILE:innik_cli>")
+  # Signals and kills of real innik processes; same-seed runs compared.
+  foreach(mode sigint sigterm sigkill-save determinism)
+    add_test(NAME process_${mode}
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/process_test.sh $<TARGET_FILE:innik_cli> ${mode})
+    set_tests_properties(process_${mode} PROPERTIES TIMEOUT 120)
+  endforeach()
+endif()
+
+add_subdirectory(fuzz)

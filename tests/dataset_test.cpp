@@ -192,6 +192,44 @@ TEST_F(DatasetFile, ForeignAndCorruptFilesRefused) {
   EXPECT_THROW(load_dataset(::testing::TempDir()), FileError);
 }
 
+// A well-formed cache (checksum and sizes right) whose header sizes are not
+// those of the robot it names: its rows would be read as another arm's.
+TEST_F(DatasetFile, SizesOfAnotherRobotRefused) {
+  const PlanarChain arm = paper_arm(4);
+  DatasetOptions o = small(1);
+  o.samples = 40;
+  o.validation = 5;
+  o.test = 5;
+  DataSplits d = generate_dataset(arm, JointPrior::paper(4), o);
+  d.robot_id = paper_arm(3).id();  // 3 joints named, 4 columns stored
+  save_dataset(path_, d);
+  expect_refused("has dof 3");
+}
+
+TEST(DatasetBytes, DecodeMatchesLoad) {
+  const PlanarChain arm = paper_arm(2);
+  DatasetOptions o = small(4);
+  o.samples = 10;
+  o.validation = 2;
+  o.test = 3;
+  const DataSplits d = generate_dataset(arm, JointPrior::paper(2), o);
+  const std::string path = ::testing::TempDir() + "/decode_matches_load.bin";
+  save_dataset(path, d);
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  const DataSplits e = decode_dataset(bytes, "memory");
+  EXPECT_EQ(bytes_of(e.train.theta), bytes_of(d.train.theta));
+  EXPECT_EQ(bytes_of(e.test.pose), bytes_of(d.test.pose));
+  EXPECT_EQ(e.validation.size(), 2);
+  std::remove(path.c_str());
+  try {
+    decode_dataset(bytes.substr(0, 20), "memory");
+    ADD_FAILURE() << "accepted a truncated buffer";
+  } catch (const FileError& e) {
+    EXPECT_EQ(e.path(), "memory");
+  }
+}
+
 TEST_F(DatasetFile, LoadOrGenerateReusesOnlyMatchingCache) {
   const PlanarChain arm = paper_arm(4);
   const JointPrior prior = JointPrior::paper(4);

@@ -205,6 +205,75 @@ TEST_P(RefineTest, TargetAtBoundaryOfReach) {
   }
 }
 
+// Seeds at the arm's singular configurations: stretched straight (every
+// joint 0, the Jacobian has rank 1) and folded back (alternating π, where
+// the links overlap). Refinement must stay finite, never end worse than it
+// started, and reach interior targets from both.
+TEST_P(RefineTest, SingularSeedsStayFiniteAndConverge) {
+  const PlanarChain arm = paper_arm(dof());
+  const double pi = std::acos(-1.0);
+  std::vector<double> straight(dof(), 0.0), folded(dof(), 0.0);
+  for (int j = 1; j < dof(); j += 2) folded[j] = pi;
+  const double targets[][2] = {{1.2, 0.6}, {-0.4, 0.9}, {0.8, -0.1}};
+  for (const auto& seed : {straight, folded}) {
+    for (const auto& pose : targets) {
+      std::vector<double> out(dof());
+      const RefineSummary s =
+          refine(arm, nullptr, pose, seed.data(), out.data(), with_backend(backend()));
+      SCOPED_TRACE(s.brief_report());
+      ASSERT_TRUE(all_finite(out));
+      EXPECT_TRUE(std::isfinite(s.final_error));
+      EXPECT_LE(s.final_error, s.initial_error);
+      EXPECT_TRUE(s.converged);
+      EXPECT_LE(fk_error(arm, out, pose), 1e-9);
+    }
+  }
+  // The straight seed aimed at the stretched pose itself: already exact.
+  const double tip[2] = {arm.reach(), 0.0};
+  std::vector<double> out(dof());
+  const RefineSummary s =
+      refine(arm, nullptr, tip, straight.data(), out.data(), with_backend(backend()));
+  EXPECT_TRUE(s.converged) << s.brief_report();
+  EXPECT_EQ(out, straight);
+}
+
+// Targets exactly on the boundary of reach and just beyond it, from a
+// straight seed (singular) and from a folded one: finite, and the boundary
+// target reached; beyond it the arm ends stretched at the closest point.
+TEST_P(RefineTest, BoundaryTargetsFromSingularSeeds) {
+  const PlanarChain arm = paper_arm(dof());
+  const double pi = std::acos(-1.0);
+  std::vector<double> straight_up(dof(), 0.0), folded(dof(), 0.0);
+  straight_up[0] = pi / 2;  // stretched along y, the targets elsewhere
+  for (int j = 1; j < dof(); j += 2) folded[j] = pi;
+  const double r = arm.reach();
+  const double on_boundary[2] = {r / std::sqrt(2.0), r / std::sqrt(2.0)};
+  const double beyond[2] = {r * (1 + 1e-9), 0.0};
+  std::vector<double> out(dof());
+  for (const auto& seed : {straight_up, folded}) {
+    const RefineSummary s = refine(arm, nullptr, on_boundary, seed.data(), out.data(),
+                                   with_backend(backend()));
+    ASSERT_TRUE(all_finite(out)) << s.brief_report();
+    EXPECT_LE(s.final_error, s.initial_error);
+    EXPECT_LT(s.final_error, 1e-4) << s.brief_report();
+  }
+  RefineSummary s = refine(arm, nullptr, beyond, straight_up.data(), out.data(),
+                           with_backend(backend()));
+  ASSERT_TRUE(all_finite(out)) << s.brief_report();
+  EXPECT_FALSE(s.converged);
+  EXPECT_GE(s.final_error, r * 1e-9 - 1e-12);
+  EXPECT_LT(s.final_error, 1e-4) << s.brief_report();
+  // The folded arm lies along the x axis, like this target: every Jacobian
+  // column is perpendicular to the residual, so the gradient of |fk - x|^2
+  // is exactly zero and a local method cannot leave the seed (measured: 0 or
+  // 1 iterations, error unchanged, both backends). It must stay finite.
+  s = refine(arm, nullptr, beyond, folded.data(), out.data(), with_backend(backend()));
+  ASSERT_TRUE(all_finite(out)) << s.brief_report();
+  EXPECT_TRUE(std::isfinite(s.final_error));
+  EXPECT_LE(s.final_error, s.initial_error);
+  EXPECT_FALSE(s.converged);
+}
+
 // With limits the bounded solver runs whatever the backend option says, and
 // no solution leaves the limits. Converged share measured: 94.2 % (4
 // joints), 96.2 % (5), 98.4 % (6); the rest end on a bound short of the

@@ -5,6 +5,7 @@
 
 #include "expect_invalid.hpp"
 
+#include <cmath>
 #include <thread>
 
 #include "innik/expost.hpp"
@@ -150,6 +151,37 @@ TEST_F(SolverTest, ConcurrentAndBatchEqualSerial) {
       EXPECT_EQ(threaded[i].solutions[j].joints, serial[i].solutions[j].joints);
       EXPECT_EQ(batch[i].solutions[j].joints, serial[i].solutions[j].joints);
       EXPECT_EQ(batch[i].solutions[j].seed, serial[i].solutions[j].seed);
+    }
+  }
+}
+
+// Poses exactly on the boundary of reach (only the stretched arm reaches
+// them), at the base, and a hair beyond reach: solve returns k finite
+// solutions for each; the reachable ones are reached, the one beyond is
+// flagged and ends at the closest point.
+TEST_F(SolverTest, BoundaryBaseAndJustBeyondReach) {
+  const IkSolver solver(model_);
+  const double r = paper_arm(4).reach();
+  const double c = std::cos(0.7), s = std::sin(0.7);
+  struct Target {
+    Eigen::Vector2d pose;
+    double max_error;
+    bool reachable;
+  };
+  const Target targets[] = {{{r, 0.0}, 1e-4, true},
+                            {{r * c, r * s}, 1e-4, true},
+                            {{0.0, 0.0}, 1e-9, true},
+                            {{r * (1 + 1e-9), 0.0}, 1e-4, false}};
+  for (const Target& t : targets) {
+    SCOPED_TRACE(::testing::Message() << "pose " << t.pose.transpose());
+    const Solutions sols = solver.solve(t.pose, 5);
+    ASSERT_EQ(sols.size(), 5);
+    for (const Solution& x : sols.solutions) {
+      EXPECT_TRUE(x.joints.allFinite());
+      EXPECT_TRUE(x.seed.allFinite());
+      EXPECT_TRUE(std::isfinite(x.error));
+      EXPECT_LT(x.error, t.max_error);
+      if (!t.reachable) EXPECT_FALSE(x.converged);
     }
   }
 }

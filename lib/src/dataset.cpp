@@ -52,7 +52,7 @@ class Writer {
 
 class Reader {
  public:
-  Reader(const std::string& bytes, const std::string& path)
+  Reader(std::string_view bytes, const std::string& path)
       : bytes_(bytes), path_(path) {}
   template <typename T>
   T get(const char* what) {
@@ -73,7 +73,7 @@ class Reader {
   std::size_t pos() const { return pos_; }
 
  private:
-  const std::string& bytes_;
+  std::string_view bytes_;
   const std::string& path_;
   std::size_t pos_ = 0;
 };
@@ -191,7 +191,10 @@ void save_dataset(const std::string& path, const DataSplits& data) {
 }
 
 DataSplits load_dataset(const std::string& path) {
-  const std::string bytes = detail::read_whole_file(path);
+  return decode_dataset(detail::read_whole_file(path), path);
+}
+
+DataSplits decode_dataset(std::string_view bytes, const std::string& path) {
   Reader r(bytes, path);
   char magic[8];
   r.get_bytes(magic, sizeof(magic), "magic number");
@@ -243,11 +246,21 @@ DataSplits load_dataset(const std::string& path) {
   if (fnv1a(bytes.data(), bytes.size() - sizeof(stored)) != stored) {
     throw FileError(path, "checksum mismatch: the file is corrupt");
   }
+  std::unique_ptr<Robot> robot;
   try {
     out.prior = JointPrior(mean, std, lower, upper);
-    robot_from_id(robot_id);
+    robot = robot_from_id(robot_id);
   } catch (const std::invalid_argument& e) {
     throw FileError(path, std::string("bad header: ") + e.what());
+  }
+  // The sizes must be those of the robot the cache names, or its rows would
+  // be read as another arm's.
+  if (static_cast<std::uint32_t>(robot->dof()) != dof ||
+      static_cast<std::uint32_t>(robot->pose_dim()) != m) {
+    throw FileError(path, "bad header: robot " + robot_id + " has dof " +
+                              std::to_string(robot->dof()) + " and pose size " +
+                              std::to_string(robot->pose_dim()) + ", the header says " +
+                              std::to_string(dof) + " and " + std::to_string(m));
   }
   Dataset* splits[3] = {&out.train, &out.validation, &out.test};
   for (int s = 0; s < 3; ++s) {

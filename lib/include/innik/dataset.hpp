@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 #include "innik/kinematics.hpp"
 #include "innik/prior.hpp"
@@ -59,6 +60,9 @@ void save_dataset(const std::string& path, const DataSplits& data);
 // id, finite values, checksum) and throws FileError naming the file and the
 // problem.
 DataSplits load_dataset(const std::string& path);
+// The same from bytes in memory (fuzzing, tests); path_for_errors names the
+// source in messages.
+DataSplits decode_dataset(std::string_view bytes, const std::string& path_for_errors);
 
 // Loads `path` when it holds exactly the dataset that these arguments would
 // generate, otherwise generates it and (when path is not empty) writes it.
