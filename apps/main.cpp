@@ -35,8 +35,7 @@ int main(int argc, char** argv) {
     }
     if (!known) {
       std::cerr << "innik: '" << first << "' is not an innik command (expected one of " << names
-                << "; see innik --help)
-";
+                << "; see innik --help)\n";
       return 2;
     }
   }

@@ -295,6 +295,18 @@ TEST_F(CliBadInput, TrainResumeOfAnotherRobot) {
   EXPECT_FALSE(fs::exists(out5));
 }
 
+// Training that blows up (a learning rate of 10^4) stops with status 2 and
+// says why; no model is written from non-finite weights.
+TEST_F(CliBadInput, DivergingTrainingStopsWithAMessage) {
+  const std::string out = path("diverged.innik");
+  const Outcome r = run_innik(with(tiny_train(4, out), {"--lr", "1e4"}));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("training diverged"));
+  EXPECT_THAT(r.output, HasSubstr("non-finite"));
+  EXPECT_THAT(r.output, Not(HasSubstr("terminate called")));
+  EXPECT_FALSE(fs::exists(out));
+}
+
 TEST_F(CliBadInput, UnreadableModel) {
   if (::geteuid() == 0) GTEST_SKIP() << "root reads files whatever their mode";
   const std::string p = path("unreadable.innik");
