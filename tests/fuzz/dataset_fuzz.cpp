@@ -1,7 +1,9 @@
 // libFuzzer target for the dataset cache loader: any bytes either decode
-// into splits consistent with their header, or throw FileError.
+// into splits consistent with their header, or throw FileError; each input
+// is tried as it is and with its checksum repaired.
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -9,13 +11,25 @@
 #include "innik/dataset.hpp"
 #include "innik/file_error.hpp"
 
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string_view bytes(reinterpret_cast<const char*>(data), size);
+namespace {
+
+// The cache's checksum (64-bit FNV-1a over everything before it), so that
+// mutated inputs can also reach the checks behind the checksum.
+std::uint64_t fnv1a(const char* data, std::size_t n) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (std::size_t i = 0; i < n; ++i) {
+    h ^= static_cast<unsigned char>(data[i]);
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+void decode_and_check(std::string_view bytes) {
   innik::DataSplits splits;
   try {
     splits = innik::decode_dataset(bytes, "fuzz.cache");
   } catch (const innik::FileError&) {
-    return 0;
+    return;
   }
   const auto robot = innik::robot_from_id(splits.robot_id);
   for (const innik::Dataset* d : {&splits.train, &splits.validation, &splits.test}) {
@@ -26,6 +40,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   if (splits.prior.dof() != robot->dof()) {
     throw std::logic_error("decode_dataset returned a prior of another dof");
+  }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  std::string bytes(reinterpret_cast<const char*>(data), size);
+  decode_and_check(bytes);
+  // The same input with its last 8 bytes replaced by the right checksum.
+  if (bytes.size() >= 8) {
+    const std::uint64_t sum = fnv1a(bytes.data(), bytes.size() - 8);
+    std::memcpy(bytes.data() + bytes.size() - 8, &sum, sizeof(sum));
+    decode_and_check(bytes);
   }
   return 0;
 }
