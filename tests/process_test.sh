@@ -93,6 +93,7 @@ kill_loop() {
       killed=$((killed + 1))
     else
       # It ended first (the machine is faster than measured): aim earlier.
+      from=$(( from * 3 / 4 ))
       to=$(( ms > from ? ms : from ))
     fi
     wait "$pid" 2>/dev/null || true
@@ -129,7 +130,8 @@ sigkill_save() {
   "$innik" "${model_args[@]}"
   t1=$(millis)
   check_model() { "$innik" solve --model "$work/m.innik" --pose 1,0.5 -k 1 > /dev/null; }
-  kill_loop 0 $(( (t1 - t0) * 95 / 100 )) check_model "$work/m.innik" "$innik" "${model_args[@]}"
+  # Aimed at the end of the run, where the model is written.
+  kill_loop $(( (t1 - t0) * 7 / 10 )) $(( (t1 - t0) * 105 / 100 )) check_model "$work/m.innik" "$innik" "${model_args[@]}"
   echo "train --out: $killed SIGKILLs, $in_write during the write; model loads every time"
 }
 
