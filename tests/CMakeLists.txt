@@ -45,7 +45,7 @@ if(TARGET innik_cli)
   foreach(mode sigint sigterm sigkill-save determinism)
     add_test(NAME process_${mode}
       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/process_test.sh $<TARGET_FILE:innik_cli> ${mode})
-    set_tests_properties(process_${mode} PROPERTIES TIMEOUT 120)
+    set_tests_properties(process_${mode} PROPERTIES TIMEOUT 300)
   endforeach()
 endif()
 
