@@ -206,6 +206,21 @@ TEST_F(DatasetFile, SizesOfAnotherRobotRefused) {
   expect_refused("has dof 3");
 }
 
+// Found by fuzzing (tests/fuzz/crashers/dataset/crash-5ac3641c...): an empty
+// split made the reader memcpy into a null pointer; now it is refused.
+TEST_F(DatasetFile, EmptySplitRefused) {
+  const PlanarChain arm = paper_arm(2);
+  DatasetOptions o = small(1);
+  o.samples = 10;
+  o.validation = 2;
+  o.test = 2;
+  DataSplits d = generate_dataset(arm, JointPrior::paper(2), o);
+  d.train.theta.resize(0, 2);
+  d.train.pose.resize(0, 2);
+  save_dataset(path_, d);
+  expect_refused("a split holds no samples");
+}
+
 TEST(DatasetBytes, DecodeMatchesLoad) {
   const PlanarChain arm = paper_arm(2);
   DatasetOptions o = small(4);

@@ -66,6 +66,7 @@ class Reader {
                                  what + " (" + std::to_string(bytes_.size()) +
                                  " bytes)");
     }
+    if (n == 0) return;  // p may be an empty matrix's null data()
     std::memcpy(p, bytes_.data() + pos_, n);
     pos_ += n;
   }
@@ -235,6 +236,8 @@ DataSplits decode_dataset(std::string_view bytes, const std::string& path) {
   const std::uint64_t payload = r.remaining();
   std::uint64_t rows = 0;
   for (auto s : sizes) {
+    // generate_dataset never writes an empty split.
+    if (s == 0) throw FileError(path, "bad header: a split holds no samples");
     if (s > payload / row_bytes) throw FileError(path, "split sizes exceed the file's size");
     rows += s;
   }
