@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <exception>
 #include <iostream>
+#include <string>
 
 #include <Eigen/Core>
 
@@ -26,6 +27,21 @@ int main(int argc, char** argv) {
   innik::cli::add_plot_command(app);
   innik::cli::add_refit_command(app);
   innik::cli::add_ablate_command(app);
+  // CLI11 would only say "a subcommand is required" for `innik fly`.
+  if (argc > 1) {
+    const std::string first = argv[1];
+    bool known = first == "-h" || first == "--help" || first == "--version";
+    std::string names;
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      known = known || sub->get_name() == first;
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) {
+      std::cerr << "innik: '" << first << "' is not an innik command (expected one of " << names
+                << "; see innik --help)\n";
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
