@@ -179,7 +179,6 @@ TEST_F(SolverTest, AReusedWorkspaceFollowsTheModelItServes) {
         EXPECT_EQ(returned.solutions[i].seed, fresh.solutions[i].seed);
         EXPECT_EQ(out.solutions[i].joints, fresh.solutions[i].joints);
       }
-      }
     }
   }
 }
@@ -210,7 +209,9 @@ TEST_F(SolverTest, BoundaryBaseAndJustBeyondReach) {
       EXPECT_TRUE(x.seed.allFinite());
       EXPECT_TRUE(std::isfinite(x.error));
       EXPECT_LT(x.error, t.max_error);
-      if (!t.reachable) EXPECT_FALSE(x.converged);
+      if (!t.reachable) {
+        EXPECT_FALSE(x.converged);
+      }
     }
   }
 }

@@ -645,20 +645,28 @@ TEST(Train, DrivesAnyOptimizerThroughTheInterface) {
 }
 
 TEST(Train, ATimeBudgetReportsThePartialEpoch) {
+  // 5 ms of budget, an epoch of 80 steps: the budget runs out within the
+  // first epoch, after its first step (a step takes longer than the 1 ms
+  // floor of what is left once the initial validation has run).
   Inn<float> inn(tiny_config());
-  // Batches of 20: 800 steps an epoch, several times the budget, so that it
-  // runs out inside the first epoch.
   TrainOptions o = tiny_options(3);
-  o.batch = 20;
-  o.max_seconds = 0.3;
+  o.max_seconds = 0.005;
   const TrainSummary s = train(inn, robot(), data(), o);
   ASSERT_EQ(s.termination, TrainTermination::kTimeBudget) << s.message;
-  ASSERT_FALSE(s.history.empty());
+  ASSERT_EQ(s.history.size(), 1u);
   const EpochReport& last = s.history.back();
   EXPECT_TRUE(last.partial);
-  EXPECT_EQ(last.step, s.steps);          // measures the weights the run ended with
-  EXPECT_LT(last.val_loss, s.initial_val_loss);
-  for (std::size_t i = 0; i + 1 < s.history.size(); ++i) EXPECT_FALSE(s.history[i].partial);
+  EXPECT_EQ(last.epoch, 1);
+  EXPECT_GE(last.step, 1);
+  EXPECT_LT(last.step, 80);
+  EXPECT_EQ(last.step, s.steps);
+  // It measures the weights the run ended with.
+  const RowMat<float> theta = data().validation.theta.topRows(2000).cast<float>();
+  const RowMat<float> pose = data().validation.pose.topRows(2000).cast<float>();
+  ExPostLossWorkspace<float> ws;
+  const double val = expost_loss<float>(inn, theta, pose, o.weights, ws, nullptr, &robot()).total;
+  EXPECT_NEAR(last.val_loss, val, 1e-5 * val);
+  EXPECT_NE(last.val_loss, s.initial_val_loss);
   EXPECT_THAT(to_json(s), HasSubstr("\"partial\":true"));
 }
 

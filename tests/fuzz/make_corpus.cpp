@@ -9,6 +9,7 @@
 #include <string>
 
 #include "innik/dataset.hpp"
+#include "innik/gaussian_mixture.hpp"
 #include "innik/model.hpp"
 
 namespace {
@@ -47,6 +48,22 @@ IkModel tiny_model(int dof, int blocks, int hidden, int hidden_layers, DensityKi
       model.density = std::make_unique<ConditionalGaussian>(m, Eigen::VectorXd::Zero(dof), cov);
       break;
     }
+    case DensityKind::kGaussianMixture:
+      model.density = std::make_unique<GaussianMixture>(
+          Eigen::Vector2d(0.25, 0.75),
+          std::vector<Eigen::VectorXd>{Eigen::VectorXd::Constant(d, -0.5),
+                                       Eigen::VectorXd::Constant(d, 0.5)},
+          std::vector<Eigen::MatrixXd>{Eigen::MatrixXd::Identity(d, d) * 0.2,
+                                       Eigen::MatrixXd::Identity(d, d) * 0.4});
+      break;
+    case DensityKind::kConditionalGaussianMixture:
+      model.density = std::make_unique<ConditionalGaussianMixture>(
+          m, Eigen::Vector2d(0.5, 0.5),
+          std::vector<Eigen::VectorXd>{Eigen::VectorXd::Constant(dof, -0.2),
+                                       Eigen::VectorXd::Constant(dof, 0.3)},
+          std::vector<Eigen::MatrixXd>{Eigen::MatrixXd::Identity(dof, dof),
+                                       Eigen::MatrixXd::Identity(dof, dof) * 0.5});
+      break;
   }
   model.recipe_json = R"({"dataset":{"samples":2000,"validation":100,"test":100,"seed":0}})";
   model.summary_json = R"({"epochs":0,"history":[]})";
@@ -67,6 +84,10 @@ int main(int argc, char** argv) {
              tiny_model(4, 2, 4, 1, DensityKind::kGaussian, false));
   save_model(dir + "/model/planar5-conditional-limits.innik",
              tiny_model(5, 3, 3, 1, DensityKind::kConditionalGaussian, true));
+  save_model(dir + "/model/planar4-gmm.innik",
+             tiny_model(4, 1, 3, 1, DensityKind::kGaussianMixture, false));
+  save_model(dir + "/model/planar4-conditional-gmm.innik",
+             tiny_model(4, 1, 2, 0, DensityKind::kConditionalGaussianMixture, false));
   for (const int dof : {2, 4}) {
     DatasetOptions o;
     o.samples = dof == 2 ? 3 : 12;
