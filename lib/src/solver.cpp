@@ -183,9 +183,14 @@ std::vector<Solutions> IkSolver::solve_batch(const RowMatrixXd& poses, int k,
     try {
       SolveWorkspace ws;  // one per thread
       Eigen::VectorXd pose(poses.cols());
-      for (Eigen::Index i; (i = next.fetch_add(1)) < P;) {
-        pose = poses.row(i).transpose();
-        solve(pose, k, out[i], ws);
+      // Runs of kChunk consecutive poses: threads then write to distinct
+      // cache lines of `out` instead of alternating elements.
+      constexpr Eigen::Index kChunk = 8;
+      for (Eigen::Index start; (start = next.fetch_add(kChunk)) < P;) {
+        for (Eigen::Index i = start; i < std::min(start + kChunk, P); ++i) {
+          pose = poses.row(i).transpose();
+          solve(pose, k, out[i], ws);
+        }
       }
     } catch (...) {
       std::lock_guard<std::mutex> lock(failure_mutex);
