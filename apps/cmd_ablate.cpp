@@ -59,16 +59,6 @@ std::vector<std::string> split(const std::string& text) {
   return out;
 }
 
-std::vector<Solutions> solve_all(const IkSolver& solver, const RowMatrixXd& poses, int k) {
-  std::vector<Solutions> out;
-  out.reserve(static_cast<std::size_t>(poses.rows()));
-  for (Eigen::Index i = 0; i < poses.rows(); ++i) {
-    if (interrupted()) throw std::runtime_error("interrupted");
-    out.push_back(solver.solve(poses.row(i).transpose(), k));
-  }
-  return out;
-}
-
 void run_ablate(const AblateArgs& a) {
   std::vector<int> dofs;
   for (const std::string& d : split(a.dofs)) {
@@ -130,13 +120,13 @@ void run_ablate(const AblateArgs& a) {
         unrefined.refine_seeds = false;
         unrefined.seed = a.seed;
         const SolutionReport seeds =
-            summarize_solutions(solve_all(IkSolver(model, unrefined), poses, a.k), &targets);
+            summarize_solutions(solve_each(IkSolver(model, unrefined), poses, a.k), &targets);
         c.posterior_mmd = seeds.posterior_mmd;
         c.diversity_unrefined = seeds.diversity.mean_pairwise;
         SolveOptions refined;
         refined.seed = a.seed;
         const SolutionReport solved =
-            summarize_solutions(solve_all(IkSolver(model, refined), poses, a.k), &targets);
+            summarize_solutions(solve_each(IkSolver(model, refined), poses, a.k), &targets);
         c.success = solved.success.solution_rate;
         c.diversity = solved.diversity.mean_pairwise;
         if (!a.json) {

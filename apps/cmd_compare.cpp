@@ -38,19 +38,6 @@ struct Row {
   SolutionReport report;
 };
 
-// solve(pose_i, k) for the first P rows of poses, one at a time (so the
-// per-pose times are those of a single solve on one thread).
-template <typename Solver>
-std::vector<Solutions> run_solver(const Solver& solver, const RowMatrixXd& poses, int k) {
-  std::vector<Solutions> out;
-  out.reserve(static_cast<std::size_t>(poses.rows()));
-  for (Eigen::Index i = 0; i < poses.rows(); ++i) {
-    if (interrupted()) throw std::runtime_error("interrupted");
-    out.push_back(solver.solve(poses.row(i).transpose(), k));
-  }
-  return out;
-}
-
 // NaN as JSON null (nlohmann does that; keys keep the order written), as "nan" in CSV and the
 // table.
 std::string csv_number(double v) {
@@ -104,25 +91,25 @@ void run_compare(const CompareArgs& a) {
     o.refine_seeds = false;
     o.seed = a.seed;
     const IkSolver inn(model, o);
-    rows.push_back({"inn", summarize_solutions(run_solver(inn, poses, a.k), &targets)});
+    rows.push_back({"inn", summarize_solutions(solve_each(inn, poses, a.k), &targets)});
   }
   {
     SolveOptions o;
     o.seed = a.seed;
     const IkSolver inn(model, o);
-    rows.push_back({"inn+refine", summarize_solutions(run_solver(inn, poses, a.k), &targets)});
+    rows.push_back({"inn+refine", summarize_solutions(solve_each(inn, poses, a.k), &targets)});
   }
   {
     NewtonOptions o;
     o.seed = a.seed;
     const NewtonRaphsonSolver newton(model->robot, model->prior, o);
     rows.push_back(
-        {"newton-raphson", summarize_solutions(run_solver(newton, poses, a.k), &targets)});
+        {"newton-raphson", summarize_solutions(solve_each(newton, poses, a.k), &targets)});
   }
   {
     const LookupSolver lookup(model->robot, model->prior, std::move(data.train));
     rows.push_back(
-        {"lookup+refine", summarize_solutions(run_solver(lookup, poses, a.k), &targets)});
+        {"lookup+refine", summarize_solutions(solve_each(lookup, poses, a.k), &targets)});
   }
 
   if (a.json) {

@@ -3,10 +3,13 @@
 
 #include <atomic>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "innik/dataset.hpp"
 #include "innik/model.hpp"
+#include "innik/solutions.hpp"
 
 namespace innik::cli {
 
@@ -16,6 +19,20 @@ std::atomic<bool>& interrupted();
 void install_interrupt_handlers();
 // Back to the default (Ctrl-C ends the process), once nothing checkpoints.
 void restore_interrupt_handlers();
+
+// solver.solve(pose_i, k) for every row of poses, one at a time on this
+// thread (so per-pose times are those of a single solve); throws
+// std::runtime_error("interrupted") once Ctrl-C was pressed.
+template <typename Solver>
+std::vector<Solutions> solve_each(const Solver& solver, const RowMatrixXd& poses, int k) {
+  std::vector<Solutions> out;
+  out.reserve(static_cast<std::size_t>(poses.rows()));
+  for (Eigen::Index i = 0; i < poses.rows(); ++i) {
+    if (interrupted()) throw std::runtime_error("interrupted");
+    out.push_back(solver.solve(poses.row(i).transpose(), k));
+  }
+  return out;
+}
 
 // "x,y" -> vector; throws std::invalid_argument naming --pose unless it
 // holds exactly `size` finite numbers.

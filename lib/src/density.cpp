@@ -10,6 +10,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
+#include "fit_data.hpp"
+
 namespace innik {
 namespace {
 
@@ -174,29 +176,6 @@ void check_options(const GaussianFitOptions& options) {
   }
 }
 
-void check_data(const RowMatrixXd& data, const char* arg) {
-  if (data.rows() < 2) {
-    std::ostringstream msg;
-    msg << arg << ": expected at least 2 rows (samples) to fit a covariance,"
-        << " got " << data.rows();
-    fail(msg);
-  }
-  if (data.cols() < 1) {
-    std::ostringstream msg;
-    msg << arg << ": expected at least 1 column, got " << data.cols();
-    fail(msg);
-  }
-  for (Eigen::Index i = 0; i < data.rows(); ++i) {
-    for (Eigen::Index j = 0; j < data.cols(); ++j) {
-      if (!std::isfinite(data(i, j))) {
-        std::ostringstream msg;
-        msg << arg << ": expected finite values, row " << i << " column " << j
-            << " is " << data(i, j);
-        fail(msg);
-      }
-    }
-  }
-}
 
 struct Moments {
   Eigen::VectorXd mean;
@@ -347,7 +326,7 @@ Gaussian::Gaussian(Eigen::VectorXd mean, Eigen::MatrixXd covariance)
 Gaussian Gaussian::fit(const RowMatrixXd& z, const GaussianFitOptions& options,
                        GaussianFitReport* report) {
   check_options(options);
-  check_data(z, "z");
+  detail::check_fit_data(z, "z", "to fit a covariance");
   Moments m = fit_moments(z, options, report);
   return Gaussian(std::move(m.mean), std::move(m.cov));
 }
@@ -425,8 +404,8 @@ ConditionalGaussian ConditionalGaussian::fit(const RowMatrixXd& poses,
                                              const GaussianFitOptions& options,
                                              GaussianFitReport* report) {
   check_options(options);
-  check_data(poses, "poses");
-  check_data(z, "z");
+  detail::check_fit_data(poses, "poses", "to fit a covariance");
+  detail::check_fit_data(z, "z", "to fit a covariance");
   if (poses.rows() != z.rows()) {
     std::ostringstream msg;
     msg << "z: expected as many rows as poses (" << poses.rows() << "), got "
@@ -480,5 +459,33 @@ Eigen::VectorXd ConditionalGaussian::conditional_mean(
   check_vector(pose, m_, "pose");
   return offset_ + gain_ * pose;
 }
+
+namespace detail {
+
+void check_fit_data(const RowMatrixXd& data, const char* arg, const char* purpose) {
+  if (data.rows() < 2) {
+    std::ostringstream msg;
+    msg << arg << ": expected at least 2 rows (samples) " << purpose << ", got "
+        << data.rows();
+    throw std::invalid_argument(msg.str());
+  }
+  if (data.cols() < 1) {
+    std::ostringstream msg;
+    msg << arg << ": expected at least 1 column, got " << data.cols();
+    throw std::invalid_argument(msg.str());
+  }
+  for (Eigen::Index i = 0; i < data.rows(); ++i) {
+    for (Eigen::Index j = 0; j < data.cols(); ++j) {
+      if (!std::isfinite(data(i, j))) {
+        std::ostringstream msg;
+        msg << arg << ": expected finite values, row " << i << " column " << j
+            << " is " << data(i, j);
+        throw std::invalid_argument(msg.str());
+      }
+    }
+  }
+}
+
+}  // namespace detail
 
 }  // namespace innik

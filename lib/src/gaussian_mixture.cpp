@@ -11,6 +11,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
+#include "fit_data.hpp"
+
 namespace innik {
 namespace {
 
@@ -102,29 +104,6 @@ void check_count(std::size_t got, Eigen::Index k, const char* arg) {
   fail(msg);
 }
 
-void check_data(const RowMatrixXd& data, const char* arg) {
-  if (data.rows() < 2) {
-    std::ostringstream msg;
-    msg << arg << ": expected at least 2 rows (samples) to fit a mixture, got "
-        << data.rows();
-    fail(msg);
-  }
-  if (data.cols() < 1) {
-    std::ostringstream msg;
-    msg << arg << ": expected at least 1 column, got " << data.cols();
-    fail(msg);
-  }
-  for (Eigen::Index i = 0; i < data.rows(); ++i) {
-    for (Eigen::Index j = 0; j < data.cols(); ++j) {
-      if (!std::isfinite(data(i, j))) {
-        std::ostringstream msg;
-        msg << arg << ": expected finite values, row " << i << " column " << j
-            << " is " << data(i, j);
-        fail(msg);
-      }
-    }
-  }
-}
 
 void check_components(int components, Eigen::Index n) {
   if (components < 1 || components > kMaxMixtureComponents ||
@@ -402,8 +381,8 @@ Mixture fit_by_bic(const RowMatrixXd& data, const GaussianMixtureFitOptions& opt
 }
 
 RowMatrixXd joint_rows(const RowMatrixXd& poses, const RowMatrixXd& z) {
-  check_data(poses, "poses");
-  check_data(z, "z");
+  detail::check_fit_data(poses, "poses", "to fit a mixture");
+  detail::check_fit_data(z, "z", "to fit a mixture");
   if (poses.rows() != z.rows()) {
     std::ostringstream msg;
     msg << "z: expected as many rows as poses (" << poses.rows() << "), got " << z.rows();
@@ -477,7 +456,7 @@ GaussianMixture::GaussianMixture(Eigen::VectorXd weights, std::vector<Eigen::Vec
 GaussianMixture GaussianMixture::fit(const RowMatrixXd& z, int components,
                                      const GaussianMixtureFitOptions& options,
                                      GaussianMixtureFitReport* report) {
-  check_data(z, "z");
+  detail::check_fit_data(z, "z", "to fit a mixture");
   Mixture m = fit_fixed(z, components, options, report);
   return GaussianMixture(std::move(m.weights), std::move(m.means), std::move(m.covs));
 }
@@ -485,7 +464,7 @@ GaussianMixture GaussianMixture::fit(const RowMatrixXd& z, int components,
 GaussianMixture GaussianMixture::fit_best(const RowMatrixXd& z,
                                           const GaussianMixtureFitOptions& options,
                                           GaussianMixtureFitReport* report) {
-  check_data(z, "z");
+  detail::check_fit_data(z, "z", "to fit a mixture");
   Mixture m = fit_by_bic(z, options, report);
   return GaussianMixture(std::move(m.weights), std::move(m.means), std::move(m.covs));
 }
