@@ -130,7 +130,6 @@ void IkSolver::solve(const Eigen::VectorXd& pose, int k, Solutions& out,
   for (int i = 0; i < k; ++i) {
     const auto ti = Clock::now();
     Solution& s = out.solutions[i];
-    s.seed.resize(n);
     s.seed = ws.seeds.row(i).cast<double>().transpose();
     robot.evaluate(s.seed.data(), reached, nullptr);
     double err2 = 0;

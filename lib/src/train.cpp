@@ -408,8 +408,7 @@ std::vector<OptimizerPhase> optimizer_phases(const TrainOptions& options, Eigen:
 
 TrainSummary train(Inn<float>& inn, const Robot& robot, const DataSplits& data,
                    const TrainOptions& options) {
-  std::string why;
-  if (!options.is_valid(&why)) throw std::invalid_argument(why);
+  // optimizer_phases checks the options.
   return train(inn, robot, data, options,
                optimizer_phases(options, inn.num_params(), data.train.size()));
 }
