@@ -21,10 +21,10 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "density_option.hpp"
-#include "innik/expost.hpp"
-#include "innik/metrics.hpp"
-#include "innik/solution_metrics.hpp"
-#include "innik/solver.hpp"
+#include "innik/eval/metrics.hpp"
+#include "innik/eval/solution_metrics.hpp"
+#include "innik/solve/solver.hpp"
+#include "innik/train/expost.hpp"
 
 namespace innik::cli {
 namespace {
@@ -153,13 +153,12 @@ void run_ablate(const AblateArgs& a) {
                       {"success", c.success},
                       {"diversity", c.diversity}});
     }
-    const nlohmann::ordered_json j = {
-        {"poses", a.poses},
-        {"k", a.k},
-        {"seed", a.seed},
-        {"fit_samples", a.fit_samples},
-        {"reference_samples", a.reference_samples},
-        {"rows", rows}};
+    const nlohmann::ordered_json j = {{"poses", a.poses},
+                                      {"k", a.k},
+                                      {"seed", a.seed},
+                                      {"fit_samples", a.fit_samples},
+                                      {"reference_samples", a.reference_samples},
+                                      {"rows", rows}};
     std::cout << j.dump(2) << "\n";
     return;
   }
@@ -168,19 +167,20 @@ void run_ablate(const AblateArgs& a) {
                               " training latents"
                         : "Gaussians fitted on all training latents, mixtures on the first " +
                               std::to_string(kMixtureSamples);
-  std::printf("first %lld test poses x k = %d, seed %llu; %s, K by BIC over 1..10 unless "
-              "given; reference posterior %lld prior draws, radius %g\n\n",
-              static_cast<long long>(a.poses), a.k, static_cast<unsigned long long>(a.seed),
-              fitted.c_str(), static_cast<long long>(a.reference_samples),
-              ReferencePosteriorOptions{}.radius);
-  std::printf("| DOF | INN | density | K | unrefined RMSE | posterior MMD | diversity (seeds) "
-              "| success (refined) | diversity (refined) |\n");
+  std::printf(
+      "first %lld test poses x k = %d, seed %llu; %s, K by BIC over 1..10 unless "
+      "given; reference posterior %lld prior draws, radius %g\n\n",
+      static_cast<long long>(a.poses), a.k, static_cast<unsigned long long>(a.seed), fitted.c_str(),
+      static_cast<long long>(a.reference_samples), ReferencePosteriorOptions{}.radius);
+  std::printf(
+      "| DOF | INN | density | K | unrefined RMSE | posterior MMD | diversity (seeds) "
+      "| success (refined) | diversity (refined) |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
   for (const Cell& c : cells) {
     const std::string k = c.components > 0 ? std::to_string(c.components) : "";
-    std::printf("| %d | %s | %s | %s | %.4f | %.4f | %.3f | %.4f | %.3f |\n", c.dof,
-                c.inn.c_str(), c.density.c_str(), k.c_str(), c.rmse, c.posterior_mmd,
-                c.diversity_unrefined, c.success, c.diversity);
+    std::printf("| %d | %s | %s | %s | %.4f | %.4f | %.3f | %.4f | %.3f |\n", c.dof, c.inn.c_str(),
+                c.density.c_str(), k.c_str(), c.rmse, c.posterior_mmd, c.diversity_unrefined,
+                c.success, c.diversity);
   }
 }
 
@@ -200,8 +200,9 @@ void add_ablate_command(CLI::App& app) {
       ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 31));
   cmd->add_option("-k", a->k, "Solutions (latent draws) per pose")
       ->check(CLI::Range(2, SolveOptions::kMaxSolutions));
-  cmd->add_option("--seed", a->seed, "Seed of the latent draws, the EM initialisation and the "
-                                     "reference posterior");
+  cmd->add_option("--seed", a->seed,
+                  "Seed of the latent draws, the EM initialisation and the "
+                  "reference posterior");
   cmd->add_option("--fit-samples", a->fit_samples,
                   "Fit every density on the first N training latents (default: all for "
                   "Gaussians, 65536 for mixtures)")

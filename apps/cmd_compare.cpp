@@ -15,10 +15,10 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "innik/lookup.hpp"
-#include "innik/newton.hpp"
-#include "innik/solution_metrics.hpp"
-#include "innik/solver.hpp"
+#include "innik/eval/solution_metrics.hpp"
+#include "innik/solve/lookup.hpp"
+#include "innik/solve/newton.hpp"
+#include "innik/solve/solver.hpp"
 
 namespace innik::cli {
 namespace {

@@ -6,7 +6,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "innik/dataset.hpp"
+#include "innik/data/dataset.hpp"
 
 namespace innik::cli {
 namespace {
@@ -24,8 +24,7 @@ nlohmann::json stats_json(const ColumnStats& s) {
   auto vec = [](const Eigen::VectorXd& v) {
     return std::vector<double>(v.data(), v.data() + v.size());
   };
-  return {{"mean", vec(s.mean)}, {"std", vec(s.std)}, {"min", vec(s.min)},
-          {"max", vec(s.max)}};
+  return {{"mean", vec(s.mean)}, {"std", vec(s.std)}, {"min", vec(s.min)}, {"max", vec(s.max)}};
 }
 
 void run_data(const DataArgs& args) {
@@ -74,13 +73,13 @@ void run_data(const DataArgs& args) {
               static_cast<long long>(data.test.size()), seconds);
   std::printf("%-12s %10s %10s %10s %10s\n", "train", "mean", "std", "min", "max");
   for (int j = 0; j < args.dof; ++j) {
-    std::printf("theta_%-6d %10.4f %10.4f %10.4f %10.4f\n", j + 1, joints.mean[j],
-                joints.std[j], joints.min[j], joints.max[j]);
+    std::printf("theta_%-6d %10.4f %10.4f %10.4f %10.4f\n", j + 1, joints.mean[j], joints.std[j],
+                joints.min[j], joints.max[j]);
   }
   const char* names[] = {"x", "y"};
   for (int c = 0; c < 2; ++c) {
-    std::printf("%-12s %10.4f %10.4f %10.4f %10.4f\n", names[c], poses.mean[c],
-                poses.std[c], poses.min[c], poses.max[c]);
+    std::printf("%-12s %10.4f %10.4f %10.4f %10.4f\n", names[c], poses.mean[c], poses.std[c],
+                poses.min[c], poses.max[c]);
   }
   std::printf("|pose|       mean %.4f, max %.4f\n", radius.mean(), radius.maxCoeff());
   if (!args.out.empty()) std::printf("wrote        %s\n", args.out.c_str());
@@ -97,9 +96,9 @@ void add_data_command(CLI::App& app) {
   cmd->add_option("--samples", args->samples,
                   "Total samples (10^4 validation and 10^4 test are set aside)")
       ->check(CLI::Range(std::int64_t{20003}, std::int64_t{1} << 31));
-  cmd->add_option("--seed", args->seed, "Random seed")
-      ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--threads", args->threads, "Threads (0 = all cores; results do not depend on it)")
+  cmd->add_option("--seed", args->seed, "Random seed")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", args->threads,
+                  "Threads (0 = all cores; results do not depend on it)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--out", args->out, "Write the dataset cache file here");
   cmd->add_flag("--json", args->json, "Print the statistics as JSON");

@@ -6,8 +6,8 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "density_option.hpp"
-#include "innik/expost.hpp"
-#include "innik/metrics.hpp"
+#include "innik/eval/metrics.hpp"
+#include "innik/train/expost.hpp"
 
 namespace innik::cli {
 namespace {
@@ -59,8 +59,9 @@ void run_eval(const EvalArgs& a) {
         {"density", r.density},
         {"test_poses", r.test_poses},
         {"samples_per_pose", r.samples_per_pose},
-        {"rmse_definition", "Euclidean: sqrt(mean ||fk(theta_hat) - x||^2); "
-                            "rmse_coordinate = rmse / sqrt(pose_dim)"},
+        {"rmse_definition",
+         "Euclidean: sqrt(mean ||fk(theta_hat) - x||^2); "
+         "rmse_coordinate = rmse / sqrt(pose_dim)"},
         {"rmse", r.own_density.rmse},
         {"rmse_coordinate", r.own_density.rmse_coordinate},
         {"rmse_per_coordinate", to_json(r.own_density.rmse_per_coordinate)},
@@ -79,11 +80,12 @@ void run_eval(const EvalArgs& a) {
     std::cout << j.dump(2) << "\n";
     return;
   }
-  std::printf("model        %s (%s, %d DOF, density %s)\n", a.model.c_str(),
-              model.method.c_str(), model.dof(), r.density.c_str());
-  std::printf("protocol     %lld test poses x %d latent samples; RMSE is Euclidean "
-              "sqrt(mean |fk(theta) - x|^2), per-coordinate = Euclidean/sqrt(2)\n",
-              static_cast<long long>(r.test_poses), r.samples_per_pose);
+  std::printf("model        %s (%s, %d DOF, density %s)\n", a.model.c_str(), model.method.c_str(),
+              model.dof(), r.density.c_str());
+  std::printf(
+      "protocol     %lld test poses x %d latent samples; RMSE is Euclidean "
+      "sqrt(mean |fk(theta) - x|^2), per-coordinate = Euclidean/sqrt(2)\n",
+      static_cast<long long>(r.test_poses), r.samples_per_pose);
   std::printf("%-24s %9s %9s %9s %9s\n", "z from", "RMSE", "per-coord", "median", "p95");
   auto row = [](const char* name, const IkErrorStats& s) {
     std::printf("%-24s %9.4f %9.4f %9.4f %9.4f\n", name, s.rmse, s.rmse_coordinate, s.median,
@@ -108,12 +110,12 @@ void add_eval_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "eval", "Evaluate a model with the paper's protocol (unrefined RMSE on the test split)");
   cmd->add_option("--model", a->model, "Model file")->required();
-  cmd->add_option("--samples-per-pose", a->samples_per_pose, "Latent samples per test pose (paper: 10)")
+  cmd->add_option("--samples-per-pose", a->samples_per_pose,
+                  "Latent samples per test pose (paper: 10)")
       ->check(CLI::Range(1, 100000));
   cmd->add_option("--poses", a->poses, "Evaluate only the first N test poses (0: all)")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--seed", a->seed, "Seed of the latent draws")
-      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", a->seed, "Seed of the latent draws")->check(CLI::NonNegativeNumber);
   cmd->add_option("--refit-density", a->refit,
                   "Refit this density on the training latents before evaluating "
                   "(gaussian, conditional-gaussian, gmm[:K], conditional-gmm[:K], "

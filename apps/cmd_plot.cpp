@@ -1,23 +1,23 @@
 // innik plot: SVG pictures of a model's solutions, training curves and
 // latent space (svg.hpp draws them; every file is written atomically).
+#include <unistd.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include <Eigen/Cholesky>
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "innik/expost.hpp"
-#include "innik/file_error.hpp"
-#include "innik/metrics.hpp"
-#include "innik/solver.hpp"
-#include "innik/write_file.hpp"
+#include "innik/core/file_error.hpp"
+#include "innik/core/write_file.hpp"
+#include "innik/eval/metrics.hpp"
+#include "innik/solve/solver.hpp"
+#include "innik/train/expost.hpp"
 #include "svg.hpp"
 
 namespace innik::cli {
@@ -271,18 +271,17 @@ void run_training(const TrainingArgs& a) {
   const bool by_seconds = a.x == "seconds";
   std::vector<Curve> curves;
   for (std::size_t i = 0; i < a.models.size(); ++i) {
-    curves.push_back(curve_of(a.models[i], a.labels.empty() ? stem(a.models[i]) : a.labels[i],
-                              by_seconds));
+    curves.push_back(
+        curve_of(a.models[i], a.labels.empty() ? stem(a.models[i]) : a.labels[i], by_seconds));
   }
   Svg svg(1000, 505);
   TextStyle title;
   title.size = 15;
   title.bold = true;
   svg.text(20, 26,
-           !a.title.empty() ? a.title
-           : a.models.size() == 1
-               ? "training of " + file_name(a.models[0])
-               : "training of " + std::to_string(a.models.size()) + " models",
+           !a.title.empty()       ? a.title
+           : a.models.size() == 1 ? "training of " + file_name(a.models[0])
+                                  : "training of " + std::to_string(a.models.size()) + " models",
            title);
   TextStyle sub;
   sub.fill = "#555";
@@ -396,8 +395,8 @@ void run_latents(const LatentsArgs& a) {
     r.add(percentile(values, 0.99));
   }
   const Eigen::VectorXd cmean = cg.conditional_mean(pose);
-  for (const auto& contour : {ellipse(g.mean(), g.covariance(), 2),
-                              ellipse(cmean, cg.conditional_covariance(), 2)}) {
+  for (const auto& contour :
+       {ellipse(g.mean(), g.covariance(), 2), ellipse(cmean, cg.conditional_covariance(), 2)}) {
     for (const Eigen::Vector2d& p : contour) {
       xr.add(p.x());
       yr.add(p.y());

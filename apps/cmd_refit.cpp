@@ -10,7 +10,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "density_option.hpp"
-#include "innik/expost.hpp"
+#include "innik/train/expost.hpp"
 
 namespace innik::cli {
 namespace {
@@ -48,9 +48,10 @@ void run_refit(const RefitArgs& a) {
 
 void add_refit_command(CLI::App& app) {
   auto a = std::make_shared<RefitArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "refit", "Replace a model's latent density (refit on its training latents) without "
-               "retraining the network");
+  CLI::App* cmd =
+      app.add_subcommand("refit",
+                         "Replace a model's latent density (refit on its training latents) without "
+                         "retraining the network");
   cmd->add_option("--model", a->model, "Model file to read")->required()->check(CLI::ExistingFile);
   cmd->add_option("--density", a->density,
                   "standard-normal, gaussian, conditional-gaussian, gmm[:K] or "

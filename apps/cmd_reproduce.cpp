@@ -10,7 +10,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "innik/metrics.hpp"
+#include "innik/eval/metrics.hpp"
 #include "train_command.hpp"
 
 namespace innik::cli {
@@ -130,12 +130,14 @@ void run_reproduce(const ReproduceArgs& a) {
               << "\n";
     return;
   }
-  std::printf("Table 1 of the paper, reproduced%s: unrefined IK RMSE, %lld test poses x %d "
-              "latent samples\n",
-              a.quick ? " (--quick: small nets, 2^16 samples; not comparable)" : "",
-              static_cast<long long>(cells[0].eval.test_poses), cells[0].eval.samples_per_pose);
-  std::printf("RMSE: Euclidean sqrt(mean |fk - x|^2) / per coordinate (Euclidean / sqrt 2). "
-              "INN 1 samples z ~ N(0, I), INN 2 z ~ ex-post Gaussian.\n\n");
+  std::printf(
+      "Table 1 of the paper, reproduced%s: unrefined IK RMSE, %lld test poses x %d "
+      "latent samples\n",
+      a.quick ? " (--quick: small nets, 2^16 samples; not comparable)" : "",
+      static_cast<long long>(cells[0].eval.test_poses), cells[0].eval.samples_per_pose);
+  std::printf(
+      "RMSE: Euclidean sqrt(mean |fk - x|^2) / per coordinate (Euclidean / sqrt 2). "
+      "INN 1 samples z ~ N(0, I), INN 2 z ~ ex-post Gaussian.\n\n");
   std::printf("%-4s | %-6s %-17s | %-6s %-17s %-17s\n", "DOF", "paper", "INN 1 (ours)", "paper",
               "INN 2 literal", "INN 2 (expost)");
   for (int dof : {4, 5, 6}) {
@@ -165,9 +167,10 @@ void add_reproduce_command(CLI::App& app) {
   auto a = std::make_shared<ReproduceArgs>();
   CLI::App* cmd = app.add_subcommand(
       "reproduce", "Reproduce the paper's Table 1 from the committed models (or train them)");
-  auto* models = cmd->add_option("--models", a->models,
-                  "Directory of planar{4,5,6}-{bidirectional,expost-literal,expost}.innik; "
-                  "missing models are trained there (long)");
+  auto* models =
+      cmd->add_option("--models", a->models,
+                      "Directory of planar{4,5,6}-{bidirectional,expost-literal,expost}.innik; "
+                      "missing models are trained there (long)");
   // --quick trains into a private temporary directory: --models would be ignored.
   cmd->add_flag("--quick", a->quick,
                 "Train small models from scratch in a temporary directory (a few minutes)")

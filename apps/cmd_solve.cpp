@@ -5,7 +5,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "innik/solver.hpp"
+#include "innik/solve/solver.hpp"
 
 namespace innik::cli {
 namespace {
@@ -81,15 +81,16 @@ void add_solve_command(CLI::App& app) {
       ->required();
   cmd->add_option("-k", a->k, "Number of solutions")
       ->check(CLI::Range(1, SolveOptions::kMaxSolutions));
-  cmd->add_option("--seed", a->seed, "Seed of the latent draws")
-      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", a->seed, "Seed of the latent draws")->check(CLI::NonNegativeNumber);
   auto* backend =
       cmd->add_option("--backend", a->backend, "Refinement: tiny (ceres::TinySolver) or ceres");
-  auto* pull =
-      cmd->add_option("--seed-pull", a->seed_pull, "Weight of a pull towards each seed (diversity)");
+  auto* pull = cmd->add_option("--seed-pull", a->seed_pull,
+                               "Weight of a pull towards each seed (diversity)");
   cmd->add_option("--tolerance", a->tolerance, "Converged when the error is below this");
   // Refinement settings without refinement are a mistake, not a no-op.
-  cmd->add_flag("--no-refine", a->no_refine, "The INN's seeds only")->excludes(backend)->excludes(pull);
+  cmd->add_flag("--no-refine", a->no_refine, "The INN's seeds only")
+      ->excludes(backend)
+      ->excludes(pull);
   cmd->add_flag("--json", a->json, "Print JSON");
   cmd->callback([a] { run_solve(*a); });
 }

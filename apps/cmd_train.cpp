@@ -5,12 +5,12 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "train_command.hpp"
 #include "common.hpp"
 #include "density_option.hpp"
-#include "innik/expost.hpp"
-#include "innik/metrics.hpp"
-#include "innik/train.hpp"
+#include "innik/eval/metrics.hpp"
+#include "innik/train/expost.hpp"
+#include "innik/train/train.hpp"
+#include "train_command.hpp"
 
 namespace innik::cli {
 namespace {
@@ -53,9 +53,12 @@ void set_optimizer(const std::string& spec, TrainOptions& o) {
 std::string format_seconds(double s) {
   char buf[32];
   if (s < 0) return "?";
-  if (s < 120) std::snprintf(buf, sizeof buf, "%.0fs", s);
-  else if (s < 7200) std::snprintf(buf, sizeof buf, "%.1fm", s / 60);
-  else std::snprintf(buf, sizeof buf, "%.1fh", s / 3600);
+  if (s < 120)
+    std::snprintf(buf, sizeof buf, "%.0fs", s);
+  else if (s < 7200)
+    std::snprintf(buf, sizeof buf, "%.1fm", s / 60);
+  else
+    std::snprintf(buf, sizeof buf, "%.1fh", s / 3600);
   return buf;
 }
 
@@ -109,8 +112,9 @@ void run_train(const TrainArgs& a) {
                            (o.optimizer == TrainOptimizer::kAdam ? 0 : a.nlopt_rounds);
   std::string why;
   if (!o.is_valid(&why)) throw std::invalid_argument(why);
-  const std::string density_name =
-      !a.density.empty() ? a.density : a.method == "bidirectional" ? "standard-normal" : "gaussian";
+  const std::string density_name = !a.density.empty()            ? a.density
+                                   : a.method == "bidirectional" ? "standard-normal"
+                                                                 : "gaussian";
   const ExPostDensitySpec density_spec = density_spec_from_cli(density_name, a.seed);
 
   InnConfig config;
@@ -157,8 +161,7 @@ void run_train(const TrainArgs& a) {
                        summary.termination == TrainTermination::kForcedStop;
   // NLopt's failure with rounds done leaves usable weights (the best point
   // found): the model is written and the failure named in its summary.
-  const bool failed =
-      summary.termination == TrainTermination::kFailure && summary.history.empty();
+  const bool failed = summary.termination == TrainTermination::kFailure && summary.history.empty();
   if (summary.termination == TrainTermination::kFailure && !failed && !a.quiet) {
     std::fprintf(stderr, "innik: warning: %s\n", summary.brief_report().c_str());
   }
@@ -170,9 +173,7 @@ void run_train(const TrainArgs& a) {
                    summary.checkpoint.c_str(), summary.checkpoint.c_str());
     }
     if (stopped) std::exit(130);
-    throw std::runtime_error(std::string("training ") +
-                             (failed ? "failed: "
-                                                                                : "diverged: ") +
+    throw std::runtime_error(std::string("training ") + (failed ? "failed: " : "diverged: ") +
                              summary.message);
   }
 
@@ -213,7 +214,6 @@ void run_train(const TrainArgs& a) {
     std::fprintf(stderr, "%s\nwrote %s\n", summary.brief_report().c_str(), a.out.c_str());
   }
 }
-
 
 void add_train_command(CLI::App& app) {
   auto a = std::make_shared<TrainArgs>();

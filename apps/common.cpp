@@ -1,20 +1,21 @@
 #include "common.hpp"
 
-#include <csignal>
+#include <unistd.h>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <sstream>
 #include <stdexcept>
-#include <unistd.h>
 
 namespace innik::cli {
 namespace {
 
 void on_signal(int) {
   if (interrupted().exchange(true)) std::_Exit(130);  // second Ctrl-C: now
-  const char msg[] = "\ninnik: interrupted; finishing the current step and checkpointing "
-                     "(press Ctrl-C again to quit at once)\n";
+  const char msg[] =
+      "\ninnik: interrupted; finishing the current step and checkpointing "
+      "(press Ctrl-C again to quit at once)\n";
   (void)!::write(2, msg, sizeof(msg) - 1);
 }
 

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "innik/dataset.hpp"
-#include "innik/model.hpp"
-#include "innik/solutions.hpp"
+#include "innik/data/dataset.hpp"
+#include "innik/model/model.hpp"
+#include "innik/solve/solutions.hpp"
 
 namespace innik::cli {
 

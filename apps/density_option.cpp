@@ -5,8 +5,7 @@
 namespace innik::cli {
 
 bool is_mixture(DensityKind kind) {
-  return kind == DensityKind::kGaussianMixture ||
-         kind == DensityKind::kConditionalGaussianMixture;
+  return kind == DensityKind::kGaussianMixture || kind == DensityKind::kConditionalGaussianMixture;
 }
 
 ExPostDensitySpec density_spec_from_cli(const std::string& text, std::uint64_t seed,

@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "innik/expost.hpp"
+#include "innik/train/expost.hpp"
 
 namespace innik::cli {
 

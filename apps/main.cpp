@@ -7,15 +7,16 @@
 #include <Eigen/Core>
 
 #include "commands.hpp"
-#include "innik/version.hpp"
+#include "innik/core/version.hpp"
 
 int main(int argc, char** argv) {
   // One GEMM thread unless a command asks for more (train --threads): the
   // solvers parallelise over poses, and OpenMP teams inside small GEMMs
   // only add wake-up latency (p99 of solve went from 0.1 ms to 20 ms).
   Eigen::setNbThreads(1);
-  CLI::App app{"innik: inverse kinematics of redundant robots with invertible "
-               "neural networks and ex-post density estimation"};
+  CLI::App app{
+      "innik: inverse kinematics of redundant robots with invertible "
+      "neural networks and ex-post density estimation"};
   app.set_version_flag("--version", innik::build_info());
   app.require_subcommand(1);
   innik::cli::add_data_command(app);

@@ -39,11 +39,20 @@ std::string xml_escape(const std::string& text) {
   std::string out;
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -83,10 +92,10 @@ void Svg::element(const std::string& tag, const std::string& geometry, const Svg
 }
 
 void Svg::line(double x1, double y1, double x2, double y2, const SvgStyle& style) {
-  element("line",
-          "x1=\"" + num(x1) + "\" y1=\"" + num(y1) + "\" x2=\"" + num(x2) + "\" y2=\"" + num(y2) +
-              "\"",
-          style);
+  element(
+      "line",
+      "x1=\"" + num(x1) + "\" y1=\"" + num(y1) + "\" x2=\"" + num(x2) + "\" y2=\"" + num(y2) + "\"",
+      style);
 }
 
 void Svg::polyline(const std::vector<Eigen::Vector2d>& points, const SvgStyle& style) {
@@ -117,8 +126,8 @@ void Svg::text(double x, double y, const std::string& text, const TextStyle& t) 
 
 void Svg::begin_clip(double x, double y, double w, double h) {
   const std::string id = "clip" + std::to_string(clips_++);
-  body_ += "<clipPath id=\"" + id + "\"><rect x=\"" + num(x) + "\" y=\"" + num(y) +
-           "\" width=\"" + num(w) + "\" height=\"" + num(h) + "\"/></clipPath>\n";
+  body_ += "<clipPath id=\"" + id + "\"><rect x=\"" + num(x) + "\" y=\"" + num(y) + "\" width=\"" +
+           num(w) + "\" height=\"" + num(h) + "\"/></clipPath>\n";
   body_ += "<g clip-path=\"url(#" + id + ")\">\n";
   ++open_clips_;
 }

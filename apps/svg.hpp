@@ -18,9 +18,9 @@ struct SvgStyle {
   std::string stroke = "none";
   std::string fill = "none";
   double stroke_width = 1;
-  double opacity = 1;       // of the whole element
-  std::string dash;         // stroke-dasharray, e.g. "5 3"; empty: solid
-  std::string css_class;    // class attribute, so tests can count elements
+  double opacity = 1;     // of the whole element
+  std::string dash;       // stroke-dasharray, e.g. "5 3"; empty: solid
+  std::string css_class;  // class attribute, so tests can count elements
 };
 
 // A line in `colour`, `width` pixels wide; a shape filled with `colour`.
@@ -32,7 +32,7 @@ struct TextStyle {
   std::string anchor = "start";  // start, middle or end
   std::string fill = "#222";
   bool bold = false;
-  double rotate = 0;             // degrees, about the anchor point
+  double rotate = 0;  // degrees, about the anchor point
 };
 
 class Svg {
@@ -80,8 +80,7 @@ class Axes {
   Eigen::Vector2d px(const Eigen::Vector2d& p) const { return px(p.x(), p.y()); }
 
   // Frame, grid, tick labels, axis labels and the title above the box.
-  void draw_frame(const std::string& title, const std::string& x_label,
-                  const std::string& y_label);
+  void draw_frame(const std::string& title, const std::string& x_label, const std::string& y_label);
   // Data polyline; non-finite points (and, with log_y, values <= 0) break it
   // into pieces.
   void plot(const std::vector<Eigen::Vector2d>& points, const SvgStyle& style);

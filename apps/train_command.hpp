@@ -34,7 +34,6 @@ struct TrainArgs {
   int nlopt_maxeval = 100, nlopt_rounds = 5;
 };
 
-
 // Trains and writes a.out (see innik train --help); exits with status 130
 // when interrupted (after checkpointing), throws on errors.
 void run_train(const TrainArgs& a);

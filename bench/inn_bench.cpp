@@ -13,8 +13,8 @@
 #include <ctime>
 #include <vector>
 
-#include "innik/inn.hpp"
-#include "innik/random.hpp"
+#include "innik/core/random.hpp"
+#include "innik/nn/inn.hpp"
 
 namespace {
 

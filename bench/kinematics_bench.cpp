@@ -2,7 +2,7 @@
 //   build/bench/innik_kinematics_bench
 #include <benchmark/benchmark.h>
 
-#include "innik/dataset.hpp"
+#include "innik/data/dataset.hpp"
 
 namespace {
 

@@ -4,8 +4,8 @@
 //   build/bench/innik_refine_bench
 #include <benchmark/benchmark.h>
 
-#include "innik/newton.hpp"
-#include "innik/refine.hpp"
+#include "innik/solve/newton.hpp"
+#include "innik/solve/refine.hpp"
 
 namespace {
 
@@ -32,8 +32,8 @@ void refine_seeds(benchmark::State& state, innik::RefineBackend backend) {
   Eigen::Vector4d out;
   std::size_t i = 0, converged = 0, runs = 0;
   for (auto _ : state) {
-    const auto r = innik::refine(s.arm, nullptr, s.poses[i].data(), s.seeds[i].data(),
-                                 out.data(), o);
+    const auto r =
+        innik::refine(s.arm, nullptr, s.poses[i].data(), s.seeds[i].data(), out.data(), o);
     converged += r.converged;
     ++runs;
     i = (i + 1) % s.seeds.size();

@@ -10,15 +10,15 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
-#include <ctime>
 #include <cstdlib>
+#include <ctime>
 #include <thread>
 
 #include <Eigen/Core>
 
-#include "innik/dataset.hpp"
-#include "innik/newton.hpp"
-#include "innik/solver.hpp"
+#include "innik/data/dataset.hpp"
+#include "innik/solve/newton.hpp"
+#include "innik/solve/solver.hpp"
 
 namespace {
 
@@ -153,10 +153,30 @@ void BM_SolveBatch(benchmark::State& state) {
 }
 
 BENCHMARK(BM_SolveInnRefined)->Arg(1)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_SolveInnRefinedReused)->Arg(1)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_SolveInnSeedsOnly)->Arg(1)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_SolveNewtonRaphson)->Arg(1)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_PerSolutionVsNewton)->Arg(1)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SolveInnRefinedReused)
+    ->Arg(1)
+    ->Arg(10)
+    ->Arg(100)
+    ->Arg(1000)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SolveInnSeedsOnly)
+    ->Arg(1)
+    ->Arg(10)
+    ->Arg(100)
+    ->Arg(1000)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SolveNewtonRaphson)
+    ->Arg(1)
+    ->Arg(10)
+    ->Arg(100)
+    ->Arg(1000)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PerSolutionVsNewton)
+    ->Arg(1)
+    ->Arg(10)
+    ->Arg(100)
+    ->Arg(1000)
+    ->Unit(benchmark::kMicrosecond);
 // Wall time: the point is how much two threads shorten it.
 BENCHMARK(BM_SolveBatch)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 

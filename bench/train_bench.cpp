@@ -6,10 +6,10 @@
 // items_per_second is training samples per second on one thread.
 #include <benchmark/benchmark.h>
 
-#include "innik/bidirectional.hpp"
-#include "innik/dataset.hpp"
-#include "innik/losses.hpp"
-#include "innik/optim.hpp"
+#include "innik/data/dataset.hpp"
+#include "innik/train/bidirectional.hpp"
+#include "innik/train/losses.hpp"
+#include "innik/train/optim.hpp"
 
 namespace {
 

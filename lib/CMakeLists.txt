@@ -1,34 +1,36 @@
 add_library(innik
-  src/kinematics.cpp
-  src/prior.cpp
-  src/dataset.cpp
-  src/version.cpp
-  src/inn.cpp
-  src/model.cpp
-  src/losses.cpp
-  src/optim.cpp
-  src/train.cpp
-  src/nlopt_optimizer.cpp
-  src/metrics.cpp
-  src/expost.cpp
-  src/solutions.cpp
-  src/refine.cpp
-  src/newton.cpp
-  src/mmd.cpp
-  src/solver.cpp
-  src/atomic_file.cpp
-  src/safetensors.cpp
-  src/density.cpp
-  src/gaussian_mixture.cpp
-  src/solution_metrics.cpp
-  src/lookup.cpp
-  src/bidirectional.cpp
+  src/core/atomic_file.cpp
+  src/core/safetensors.cpp
+  src/core/version.cpp
+  src/data/dataset.cpp
+  src/density/density.cpp
+  src/density/gaussian_mixture.cpp
+  src/density/mmd.cpp
+  src/eval/metrics.cpp
+  src/eval/solution_metrics.cpp
+  src/model/model.cpp
+  src/nn/inn.cpp
+  src/robot/kinematics.cpp
+  src/robot/prior.cpp
+  src/solve/lookup.cpp
+  src/solve/newton.cpp
+  src/solve/refine.cpp
+  src/solve/solutions.cpp
+  src/solve/solver.cpp
+  src/train/bidirectional.cpp
+  src/train/expost.cpp
+  src/train/losses.cpp
+  src/train/nlopt_optimizer.cpp
+  src/train/optim.cpp
+  src/train/train.cpp
 )
 add_library(innik::innik ALIAS innik)
 target_compile_features(innik PUBLIC cxx_std_17)
 target_include_directories(innik PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
+# Private headers live beside the sources: #include "core/safetensors.hpp".
+target_include_directories(innik PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_options(innik PRIVATE -Wall -Wextra)
 # Public headers use Eigen only; Ceres, NLopt and JSON stay behind the .cpp.
 target_link_libraries(innik

@@ -1,47 +1,49 @@
 include(GoogleTest)
 
-# One GoogleTest executable per module: innik_add_test(kinematics) builds
-# kinematics_test.cpp into innik_kinematics_test and registers its tests.
-function(innik_add_test name)
-  add_executable(innik_${name}_test ${name}_test.cpp)
+# One GoogleTest executable per module, in the folder of its stage:
+# innik_add_test(robot/kinematics) builds robot/kinematics_test.cpp into
+# innik_kinematics_test and registers its tests.
+function(innik_add_test path)
+  get_filename_component(name ${path} NAME)
+  add_executable(innik_${name}_test ${path}_test.cpp)
   target_link_libraries(innik_${name}_test PRIVATE innik::innik GTest::gtest_main
     GTest::gmock nlohmann_json::nlohmann_json)
   target_include_directories(innik_${name}_test PRIVATE ${PROJECT_SOURCE_DIR}/lib/src
-    ${CMAKE_CURRENT_SOURCE_DIR})
+    ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_options(innik_${name}_test PRIVATE -Wall -Wextra)
   target_compile_definitions(innik_${name}_test PRIVATE
     INNIK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(innik_${name}_test DISCOVERY_TIMEOUT 60)
 endfunction()
 
-innik_add_test(kinematics)
-innik_add_test(prior)
-innik_add_test(dataset)
-innik_add_test(safetensors)
-innik_add_test(density)
-innik_add_test(gaussian_mixture)
-innik_add_test(nn)
-innik_add_test(inn)
-innik_add_test(model)
-innik_add_test(losses)
-innik_add_test(optim)
-innik_add_test(train)
-innik_add_test(refine)
-innik_add_test(newton)
-innik_add_test(mmd)
-innik_add_test(solver)
-innik_add_test(solution_metrics)
-innik_add_test(lookup)
-innik_add_test(bidirectional)
-innik_add_test(golden)
-innik_add_test(nlopt)
-innik_add_test(no_alloc)
-innik_add_test(docs)
+innik_add_test(robot/kinematics)
+innik_add_test(robot/prior)
+innik_add_test(data/dataset)
+innik_add_test(core/safetensors)
+innik_add_test(density/density)
+innik_add_test(density/gaussian_mixture)
+innik_add_test(nn/nn)
+innik_add_test(nn/inn)
+innik_add_test(model/model)
+innik_add_test(train/losses)
+innik_add_test(train/optim)
+innik_add_test(train/train)
+innik_add_test(solve/refine)
+innik_add_test(solve/newton)
+innik_add_test(density/mmd)
+innik_add_test(solve/solver)
+innik_add_test(eval/solution_metrics)
+innik_add_test(solve/lookup)
+innik_add_test(train/bidirectional)
+innik_add_test(eval/golden)
+innik_add_test(train/nlopt)
+innik_add_test(solve/no_alloc)
+innik_add_test(cli/docs)
 
 # Tests that run programs: the CLI's plots, the library examples, and a
 # project built against the installed package.
 if(TARGET innik_cli)
-  innik_add_test(plot)
+  innik_add_test(cli/plot)
   target_compile_definitions(innik_plot_test PRIVATE INNIK_CLI="$<TARGET_FILE:innik_cli>")
   add_dependencies(innik_plot_test innik_cli)
   add_test(NAME solve_example
@@ -59,14 +61,14 @@ endif()
 
 # The command line as a real process (needs the innik binary).
 if(TARGET innik_cli)
-  innik_add_test(cli_bad_input)
+  innik_add_test(cli/cli_bad_input)
   add_dependencies(innik_cli_bad_input_test innik_cli)
   target_compile_definitions(innik_cli_bad_input_test PRIVATE
     INNIK_CLI_PATH="$<TARGET_FILE:innik_cli>")
   # Signals and kills of real innik processes; same-seed runs compared.
   foreach(mode sigint sigterm sigkill-save determinism)
     add_test(NAME process_${mode}
-      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/process_test.sh $<TARGET_FILE:innik_cli> ${mode})
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/process_test.sh $<TARGET_FILE:innik_cli> ${mode})
     set_tests_properties(process_${mode} PROPERTIES TIMEOUT 300)
   endforeach()
 endif()

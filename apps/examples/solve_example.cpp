@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include <innik/file_error.hpp>
-#include <innik/solver.hpp>
+#include <innik/core/file_error.hpp>
+#include <innik/solve/solver.hpp>
 
 int main(int argc, char** argv) {
   const std::string path = argc > 1 ? argv[1] : "models/planar4-expost.innik";
@@ -37,8 +37,8 @@ int main(int argc, char** argv) {
         9.0, 0.0;         // out of reach (2.5): not an error, nothing converges
     const std::vector<innik::Solutions> batch = solver.solve_batch(targets, 5);
     for (const innik::Solutions& b : batch) {
-      std::cout << "target " << b.pose.transpose() << ": " << b.num_converged() << "/"
-                << b.size() << " converged\n";
+      std::cout << "target " << b.pose.transpose() << ": " << b.num_converged() << "/" << b.size()
+                << " converged\n";
     }
     return s.num_converged() == s.size() ? 0 : 1;
   } catch (const innik::FileError& e) {  // missing, corrupt or foreign model file

@@ -5,9 +5,9 @@
 #include <memory>
 #include <string>
 
-#include <innik/expost.hpp>
-#include <innik/solver.hpp>
-#include <innik/train.hpp>
+#include <innik/solve/solver.hpp>
+#include <innik/train/expost.hpp>
+#include <innik/train/train.hpp>
 
 int main(int argc, char** argv) {
   const std::string out = argc > 1 ? argv[1] : "example.innik";
@@ -21,16 +21,16 @@ int main(int argc, char** argv) {
 
   innik::InnConfig config;  // 6 coupling blocks, 2 hidden layers, clamp 2
   config.dim = 4;
-  config.hidden = 64;       // the paper: 512
+  config.hidden = 64;  // the paper: 512
   innik::Inn<float> inn(config);
 
-  innik::TrainOptions options;      // Adam, lr 1e-3, cosine decay, batch 500
+  innik::TrainOptions options;         // Adam, lr 1e-3, cosine decay, batch 500
   options.weights.reconstruction = 1;  // L_s + L_r (the paper) + L_rec + L_cyc:
   options.weights.cycle = 1;           // innik train --method expost
   options.epochs = 3;
   options.on_epoch = [](const innik::EpochReport& r) {
-    std::cout << "epoch " << r.epoch << "  val loss " << r.val_loss << "  val RMSE "
-              << r.val_rmse << "\n";
+    std::cout << "epoch " << r.epoch << "  val loss " << r.val_loss << "  val RMSE " << r.val_rmse
+              << "\n";
     return true;  // false stops training
   };
   const innik::TrainSummary summary = innik::train(inn, *robot, data, options);
@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
   model.density = innik::fit_expost_density(innik::DensityKind::kGaussian, inn, data.train);
   model.method = "expost";
   model.summary_json = innik::to_json(summary);  // innik plot training reads it
-  innik::save_model(out, model);  // atomically
+  innik::save_model(out, model);                 // atomically
 
   auto shared = std::make_shared<const innik::IkModel>(innik::load_model(out));
   const innik::Solutions s = innik::IkSolver(shared).solve(Eigen::Vector2d(1.5, 0.8), 10);

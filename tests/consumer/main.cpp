@@ -3,8 +3,8 @@
 #include <cstdio>
 #include <memory>
 
-#include <innik/solver.hpp>
-#include <innik/version.hpp>
+#include <innik/core/version.hpp>
+#include <innik/solve/solver.hpp>
 
 int main(int argc, char** argv) {
   if (argc != 2) {

@@ -8,8 +8,8 @@
 #include <string>
 #include <string_view>
 
-#include "innik/dataset.hpp"
-#include "innik/file_error.hpp"
+#include "innik/core/file_error.hpp"
+#include "innik/data/dataset.hpp"
 
 namespace {
 

@@ -8,9 +8,9 @@
 #include <memory>
 #include <string>
 
-#include "innik/dataset.hpp"
-#include "innik/gaussian_mixture.hpp"
-#include "innik/model.hpp"
+#include "innik/data/dataset.hpp"
+#include "innik/density/gaussian_mixture.hpp"
+#include "innik/model/model.hpp"
 
 namespace {
 
@@ -22,9 +22,9 @@ IkModel tiny_model(int dof, int blocks, int hidden, int hidden_layers, DensityKi
   model.robot = std::make_shared<PlanarChain>(paper_arm(dof));
   model.prior = JointPrior::paper(dof);
   if (limits) {
-    model.prior = JointPrior(Eigen::VectorXd::Zero(dof), Eigen::VectorXd::Constant(dof, 0.5),
-                             Eigen::VectorXd::Constant(dof, -3.0),
-                             Eigen::VectorXd::Constant(dof, 3.0));
+    model.prior =
+        JointPrior(Eigen::VectorXd::Zero(dof), Eigen::VectorXd::Constant(dof, 0.5),
+                   Eigen::VectorXd::Constant(dof, -3.0), Eigen::VectorXd::Constant(dof, 3.0));
   }
   InnConfig c;
   c.dim = dof;

@@ -6,8 +6,8 @@
 #include <string>
 #include <string_view>
 
-#include "innik/file_error.hpp"
-#include "innik/model.hpp"
+#include "innik/core/file_error.hpp"
+#include "innik/model/model.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view bytes(reinterpret_cast<const char*>(data), size);

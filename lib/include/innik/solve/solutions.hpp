@@ -1,0 +1,37 @@
+// The result type every IK solver returns (the INN solver and the
+// Newton–Raphson baseline alike), so metrics and apps treat them the same.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace innik {
+
+// One solution for one target pose. Angles in rad, errors in the robot's
+// length unit (Euclidean end-effector distance ‖fk(θ) − pose‖).
+struct Solution {
+  Eigen::VectorXd seed;    // where refinement started: the INN's θ̂ (unrefined)
+                           // or the baseline's random start
+  double seed_error = -1;  // ‖fk(seed) − pose‖
+  Eigen::VectorXd joints;  // θ*, the refined solution
+  double error = -1;       // ‖fk(θ*) − pose‖
+  bool converged = false;  // error <= the solver's tolerance (and within limits)
+  int iterations = -1;     // refinement iterations
+  double seconds = -1;     // time spent on this solution (its refinement)
+};
+
+struct Solutions {
+  Eigen::VectorXd pose;             // the target
+  std::vector<Solution> solutions;  // k of them
+  double seconds = -1;              // wall time of the whole solve
+
+  int size() const { return static_cast<int>(solutions.size()); }
+  int num_converged() const;
+  // sqrt(mean seed_error²) over the k solutions: the paper's unrefined figure.
+  double rmse_unrefined() const;
+  // sqrt(mean error²) over the k solutions after refinement.
+  double rmse_refined() const;
+};
+
+}  // namespace innik

@@ -1,0 +1,188 @@
+#include "innik/solve/newton.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <sstream>
+#include <stdexcept>
+
+#include "innik/core/random.hpp"
+
+namespace innik {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Solves (J Jᵀ + λ² I) y = e for y, J row-major m × n, by Cholesky of the
+// m × m matrix (m <= kMaxPoseDim, so on the stack). λ > 0 makes the matrix
+// positive definite, so the factorisation cannot break down on finite J.
+void solve_damped(const double* J, int m, int n, double lambda2, const double* e, double* y) {
+  constexpr int kM = NewtonRaphsonSolver::kMaxPoseDim;
+  double L[kM * kM];
+  for (int i = 0; i < m; ++i) {
+    const double* Ji = J + i * n;
+    for (int k = 0; k <= i; ++k) {
+      const double* Jk = J + k * n;
+      double a = (i == k) ? lambda2 : 0.0;
+      for (int j = 0; j < n; ++j) a += Ji[j] * Jk[j];
+      // Cholesky–Crout: L(i,k) from row i of A and the rows of L above.
+      for (int p = 0; p < k; ++p) a -= L[i * kM + p] * L[k * kM + p];
+      L[i * kM + k] = (i == k) ? std::sqrt(a) : a / L[k * kM + k];
+    }
+  }
+  // L z = e, then Lᵀ y = z (y holds z in between).
+  for (int i = 0; i < m; ++i) {
+    double s = e[i];
+    for (int p = 0; p < i; ++p) s -= L[i * kM + p] * y[p];
+    y[i] = s / L[i * kM + i];
+  }
+  for (int i = m - 1; i >= 0; --i) {
+    double s = y[i];
+    for (int p = i + 1; p < m; ++p) s -= L[p * kM + i] * y[p];
+    y[i] = s / L[i * kM + i];
+  }
+}
+
+// A 64-bit hash of pose's values, for per-pose random streams. -0.0 and 0.0
+// hash alike (x + 0.0 maps -0.0 to 0.0), as they are the same target.
+std::uint64_t hash_pose(const Eigen::VectorXd& pose) {
+  std::uint64_t h = 0x243F6A8885A308D3ULL;
+  for (Eigen::Index i = 0; i < pose.size(); ++i) {
+    const double v = pose[i] + 0.0;
+    std::uint64_t bits;
+    std::memcpy(&bits, &v, sizeof bits);
+    h = derive_seed(h, bits);
+  }
+  return h;
+}
+
+}  // namespace
+
+bool NewtonOptions::is_valid(std::string* why) const {
+  std::ostringstream msg;
+  auto positive = [](double v) { return v > 0 && std::isfinite(v); };
+  if (!positive(damping)) {
+    msg << "damping: must be finite and > 0, got " << damping;
+  } else if (!positive(tolerance)) {
+    msg << "tolerance: must be finite and > 0, got " << tolerance;
+  } else if (max_iterations < 0) {
+    msg << "max_iterations: must be >= 0, got " << max_iterations;
+  } else if (!positive(max_step)) {
+    msg << "max_step: must be finite and > 0, got " << max_step;
+  } else {
+    return true;
+  }
+  if (why) *why = msg.str();
+  return false;
+}
+
+NewtonRaphsonSolver::NewtonRaphsonSolver(std::shared_ptr<const Robot> robot, JointPrior prior,
+                                         NewtonOptions options)
+    : robot_(std::move(robot)), prior_(std::move(prior)), options_(options) {
+  if (!robot_) throw std::invalid_argument("robot: null");
+  if (robot_->dof() > kMaxDof || robot_->pose_dim() > kMaxPoseDim) {
+    std::ostringstream msg;
+    msg << "robot: at most " << kMaxDof << " joints and " << kMaxPoseDim
+        << " pose values supported, got " << robot_->dof() << " and " << robot_->pose_dim();
+    throw std::invalid_argument(msg.str());
+  }
+  if (prior_.dof() != robot_->dof()) {
+    std::ostringstream msg;
+    msg << "prior: expected " << robot_->dof() << " joints (the robot's), got " << prior_.dof();
+    throw std::invalid_argument(msg.str());
+  }
+  std::string why;
+  if (!options_.is_valid(&why)) throw std::invalid_argument(why);
+}
+
+NewtonRun NewtonRaphsonSolver::iterate(const double* pose, const double* start,
+                                       double* theta) const {
+  const int n = robot_->dof(), m = robot_->pose_dim();
+  const bool clamp = prior_.has_limits();
+  const double* lower = prior_.lower().data();
+  const double* upper = prior_.upper().data();
+  const double lambda2 = options_.damping * options_.damping;
+  const double max_step2 = options_.max_step * options_.max_step;
+
+  double f[kMaxPoseDim], e[kMaxPoseDim], y[kMaxPoseDim];
+  double J[kMaxPoseDim * kMaxDof], step[kMaxDof];
+  if (theta != start) std::copy(start, start + n, theta);
+  if (clamp) {
+    for (int j = 0; j < n; ++j) {
+      theta[j] = std::clamp(theta[j], lower[j], upper[j]);
+    }
+  }
+
+  NewtonRun run;
+  for (int it = 0;; ++it) {
+    robot_->evaluate(theta, f, J);
+    double err2 = 0.0;
+    for (int i = 0; i < m; ++i) {
+      e[i] = pose[i] - f[i];
+      err2 += e[i] * e[i];
+    }
+    const double err = std::sqrt(err2);
+    if (it == 0) run.start_error = err;
+    if (err <= options_.tolerance || it == options_.max_iterations) {
+      run.iterations = it;
+      run.error = err;
+      return run;
+    }
+    solve_damped(J, m, n, lambda2, e, y);
+    double norm2 = 0.0;
+    for (int j = 0; j < n; ++j) {
+      double s = 0.0;
+      for (int i = 0; i < m; ++i) s += J[i * n + j] * y[i];
+      step[j] = s;
+      norm2 += s * s;
+    }
+    const double scale = norm2 > max_step2 ? options_.max_step / std::sqrt(norm2) : 1.0;
+    for (int j = 0; j < n; ++j) theta[j] += scale * step[j];
+    if (clamp) {
+      for (int j = 0; j < n; ++j) {
+        theta[j] = std::clamp(theta[j], lower[j], upper[j]);
+      }
+    }
+  }
+}
+
+Solutions NewtonRaphsonSolver::solve(const Eigen::VectorXd& pose, int k) const {
+  const auto t0 = Clock::now();
+  const int n = robot_->dof(), m = robot_->pose_dim();
+  if (pose.size() != m) {
+    std::ostringstream msg;
+    msg << "pose: expected " << m << " values, got " << pose.size();
+    throw std::invalid_argument(msg.str());
+  }
+  if (!pose.allFinite()) {
+    throw std::invalid_argument("pose: values must be finite (no NaN or inf)");
+  }
+  if (k < 1 || k > kMaxSolutions) {
+    std::ostringstream msg;
+    msg << "k: expected 1 <= k <= " << kMaxSolutions << ", got " << k;
+    throw std::invalid_argument(msg.str());
+  }
+
+  Rng rng(derive_seed(options_.seed, hash_pose(pose)));
+  Solutions out;
+  out.pose = pose;
+  out.solutions.resize(static_cast<std::size_t>(k));
+  for (Solution& s : out.solutions) {
+    s.seed.resize(n);
+    s.joints.resize(n);
+    prior_.sample(rng, s.seed.data());
+    const auto start = Clock::now();
+    const NewtonRun run = iterate(pose.data(), s.seed.data(), s.joints.data());
+    s.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    s.seed_error = run.start_error;
+    s.error = run.error;
+    s.iterations = run.iterations;
+    s.converged = run.error <= options_.tolerance &&
+                  (!prior_.has_limits() || prior_.within_limits(s.joints.data()));
+  }
+  out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace innik

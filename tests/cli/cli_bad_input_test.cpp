@@ -1,0 +1,333 @@
+// The innik command line under bad input: every subcommand is run as a real
+// process with broken files, malformed numbers, out-of-range counts, unknown
+// and contradictory options. Each must exit with status 2 and print one line
+// that names the problem, never a stack trace or std::terminate's message.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include "innik/solve/solver.hpp"
+
+namespace innik {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+struct Outcome {
+  int status = -1;     // exit status, or 128 + signal
+  std::string output;  // stdout and stderr together
+};
+
+// Runs the built innik with `args`; stdout and stderr go to one pipe.
+Outcome run_innik(const std::vector<std::string>& args) {
+  int fds[2];
+  if (::pipe(fds) != 0) throw std::runtime_error("pipe failed");
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) {
+    ::dup2(fds[1], 1);
+    ::dup2(fds[1], 2);
+    ::close(fds[0]);
+    ::close(fds[1]);
+    std::vector<char*> argv;
+    std::string program = INNIK_CLI_PATH;
+    argv.push_back(program.data());
+    std::vector<std::string> copy = args;
+    for (std::string& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(program.c_str(), argv.data());
+    ::_exit(127);
+  }
+  ::close(fds[1]);
+  Outcome r;
+  char buf[4096];
+  ssize_t n;
+  while ((n = ::read(fds[0], buf, sizeof buf)) > 0)
+    r.output.append(buf, static_cast<std::size_t>(n));
+  ::close(fds[0]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return r;
+}
+
+std::string joined(const std::vector<std::string>& args) {
+  std::string s = "innik";
+  for (const auto& a : args) s += " '" + a + "'";
+  return s;
+}
+
+int g_cases = 0;  // bad inputs tried, printed at the end (docs/reliability.md)
+
+// Exit status 2, exactly one line of output, naming `keyword`.
+void expect_rejected(const std::vector<std::string>& args, const std::string& keyword) {
+  ++g_cases;
+  const Outcome r = run_innik(args);
+  SCOPED_TRACE(joined(args) + "\n" + r.output);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.output, HasSubstr(keyword));
+  ASSERT_FALSE(r.output.empty());
+  EXPECT_EQ(r.output.back(), '\n');
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << "more than one line";
+  EXPECT_THAT(r.output, Not(HasSubstr("terminate called")));
+  EXPECT_THAT(r.output, Not(HasSubstr("what():")));
+}
+
+std::string read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+void write_bytes(const std::string& path, const std::string& bytes) {
+  std::ofstream(path, std::ios::binary) << bytes;
+}
+
+// One temporary directory with a good model and its broken variants.
+class CliBadInput : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    std::string tmpl = (fs::temp_directory_path() / "innik-cli-test-XXXXXX").string();
+    ASSERT_NE(::mkdtemp(tmpl.data()), nullptr);
+    dir_ = tmpl;
+    good_ = dir_ + "/good.innik";
+    const std::string bytes =
+        read_bytes(std::string(INNIK_SOURCE_DIR) + "/models/planar4-expost.innik");
+    ASSERT_GT(bytes.size(), 1000u);
+    write_bytes(good_, bytes);
+    write_bytes(dir_ + "/truncated.innik", bytes.substr(0, bytes.size() / 2));
+    std::string flipped = bytes;
+    flipped[1] ^= 0x08;  // header length + 2048: the JSON header ends elsewhere
+    write_bytes(dir_ + "/flipped.innik", flipped);
+    std::string flipped_data = bytes;
+    // The last byte holds the sign of prior.upper's last limit (tensors are
+    // stored in name order): +inf becomes -inf, below the lower limit.
+    flipped_data[flipped_data.size() - 1] ^= static_cast<char>(0x80);
+    write_bytes(dir_ + "/flipped-data.innik", flipped_data);
+    write_bytes(dir_ + "/empty.innik", "");
+    write_bytes(dir_ + "/garbage.innik", std::string(4096, '\x5a'));
+    fs::create_directory(dir_ + "/directory.innik");
+  }
+  static void TearDownTestSuite() {
+    std::error_code ignored;
+    fs::remove_all(dir_, ignored);
+    std::printf("[ CLI cases ] %d bad inputs tried\n", g_cases);
+  }
+  static std::string path(const std::string& name) { return dir_ + "/" + name; }
+
+  static std::string dir_, good_;
+};
+std::string CliBadInput::dir_, CliBadInput::good_;
+
+TEST_F(CliBadInput, GoodModelSolves) {
+  const Outcome r = run_innik({"solve", "--model", good_, "--pose", "1,0.5", "-k", "3"});
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("converged"));
+}
+
+TEST_F(CliBadInput, SolveRefusesBrokenModelFiles) {
+  const std::vector<std::string> pose = {"--pose", "1,0.5"};
+  auto solve = [&](const std::string& model) {
+    std::vector<std::string> args = {"solve", "--model", model};
+    args.insert(args.end(), pose.begin(), pose.end());
+    return args;
+  };
+  expect_rejected(solve(path("truncated.innik")), "truncated");
+  expect_rejected(solve(path("flipped.innik")), "flipped.innik");
+  expect_rejected(solve(path("flipped-data.innik")), "prior");
+  expect_rejected(solve(path("empty.innik")), "empty.innik");
+  expect_rejected(solve(path("garbage.innik")), "header length");
+  expect_rejected(solve(path("missing.innik")), "missing.innik");
+  expect_rejected(solve(path("directory.innik")), "directory");
+}
+
+TEST_F(CliBadInput, SolveRefusesBadPoses) {
+  auto solve = [&](const std::string& pose) {
+    return std::vector<std::string>{"solve", "--model", good_, "--pose", pose};
+  };
+  expect_rejected(solve("1"), "--pose");
+  expect_rejected(solve("1,2,3"), "--pose");
+  expect_rejected(solve("inf,0"), "finite");
+  expect_rejected(solve("0,-inf"), "finite");
+  expect_rejected(solve("nan,0"), "finite");
+  expect_rejected(solve("1e999,0"), "--pose");
+  expect_rejected(solve("a,b"), "not a number");
+  expect_rejected(solve("1,"), "--pose");
+  expect_rejected(solve(",1"), "--pose");
+  expect_rejected(solve("1,,2"), "--pose");
+  expect_rejected(solve("0x,1"), "not a number");
+  expect_rejected(solve(""), "--pose");
+}
+
+TEST_F(CliBadInput, SolveRefusesBadCountsAndOptions) {
+  auto solve = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args = {"solve", "--model", good_, "--pose", "1,0.5"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return args;
+  };
+  expect_rejected(solve({"-k", "0"}), "-k");
+  expect_rejected(solve({"-k", "-3"}), "-k");
+  expect_rejected(solve({"-k", std::to_string(SolveOptions::kMaxSolutions + 1)}), "-k");
+  expect_rejected(solve({"-k", "99999999999999999999"}), "-k");
+  expect_rejected(solve({"-k", "ten"}), "-k");
+  expect_rejected(solve({"--tolerance", "-1"}), "tolerance");
+  expect_rejected(solve({"--tolerance", "nan"}), "tolerance");
+  expect_rejected(solve({"--seed-pull", "-1"}), "seed_pull");
+  expect_rejected(solve({"--backend", "magic"}), "magic");
+  expect_rejected(solve({"--bogus"}), "--bogus");
+  expect_rejected(solve({"--no-refine", "--backend", "ceres"}), "--no-refine");
+  expect_rejected({"solve", "--pose", "1,0"}, "--model");
+  expect_rejected({"solve", "--model", good_}, "--pose");
+}
+
+TEST_F(CliBadInput, TopLevel) {
+  expect_rejected({}, "subcommand");
+  expect_rejected({"fly"}, "'fly' is not an innik command");
+  expect_rejected({"--bogus"}, "'--bogus' is not an innik command");
+  expect_rejected({"--bogus", "solve"}, "--bogus");
+}
+
+TEST_F(CliBadInput, Data) {
+  expect_rejected({"data", "--dof", "1"}, "--dof");
+  expect_rejected({"data", "--dof", "1000"}, "--dof");
+  expect_rejected({"data", "--samples", "10"}, "--samples");
+  expect_rejected({"data", "--samples", "-5"}, "--samples");
+  expect_rejected({"data", "--threads", "-1"}, "--threads");
+  expect_rejected({"data", "--seed", "-1"}, "--seed");
+  expect_rejected({"data", "--samples", "20003", "--out", path("directory.innik")},
+                  "directory.innik");
+  expect_rejected({"data", "--samples", "20003", "--out", path("no/such/dir/cache.bin")},
+                  "cache.bin");
+  expect_rejected({"data", "--extra"}, "--extra");
+}
+
+TEST_F(CliBadInput, Eval) {
+  expect_rejected({"eval", "--model", path("truncated.innik")}, "truncated");
+  expect_rejected({"eval", "--model", path("missing.innik")}, "missing.innik");
+  expect_rejected({"eval", "--model", good_, "--samples-per-pose", "0"}, "--samples-per-pose");
+  expect_rejected({"eval", "--model", good_, "--poses", "-1"}, "--poses");
+  expect_rejected({"eval", "--model", good_, "--refit-density", "lumpy"}, "lumpy");
+  expect_rejected({"eval"}, "--model");
+}
+
+TEST_F(CliBadInput, Compare) {
+  expect_rejected({"compare", "--model", path("garbage.innik")}, "garbage.innik");
+  expect_rejected({"compare", "--model", good_, "-k", "0"}, "-k");
+  expect_rejected({"compare", "--model", good_, "-k", "100001"}, "-k");
+  expect_rejected({"compare", "--model", good_, "--poses", "0"}, "--poses");
+  expect_rejected({"compare", "--model", good_, "--poses", "100000000"}, "--poses");
+  expect_rejected({"compare", "--model", good_, "--radius", "-1"}, "--radius");
+  expect_rejected({"compare", "--model", good_, "--json", "--csv"}, "--json");
+}
+
+TEST_F(CliBadInput, Reproduce) {
+  // A models directory holding a corrupt model: refused, not retrained.
+  const std::string models = path("models");
+  fs::create_directory(models);
+  write_bytes(models + "/planar4-bidirectional.innik", "not a model");
+  expect_rejected({"reproduce", "--models", models}, "planar4-bidirectional.innik");
+  expect_rejected({"reproduce", "--models", good_}, "--models");
+  expect_rejected({"reproduce", "--quick", "--models", models}, "--quick");
+  expect_rejected({"reproduce", "--unknown"}, "--unknown");
+}
+
+// Tiny training runs (well under a second each).
+std::vector<std::string> tiny_train(int dof, const std::string& out, int hidden = 8) {
+  return {"train",
+          "--dof",
+          std::to_string(dof),
+          "--hidden",
+          std::to_string(hidden),
+          "--blocks",
+          "2",
+          "--samples",
+          "2000",
+          "--epochs",
+          "1",
+          "--batch",
+          "100",
+          "--threads",
+          "1",
+          "--quiet",
+          "--out",
+          out};
+}
+
+std::vector<std::string> with(std::vector<std::string> args,
+                              const std::vector<std::string>& extra) {
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
+}
+
+TEST_F(CliBadInput, Train) {
+  const std::string out = path("t.innik");
+  expect_rejected(with(tiny_train(4, out), {"--method", "magic"}), "--method");
+  expect_rejected(with(tiny_train(4, out), {"--optimizer", "sgd"}), "--optimizer");
+  expect_rejected(with(tiny_train(4, out), {"--optimizer", "nlopt:nope"}), "nope");
+  expect_rejected(with(tiny_train(4, out), {"--density", "lumpy"}), "lumpy");
+  expect_rejected(with(tiny_train(4, out), {"--schedule", "wavy"}), "wavy");
+  expect_rejected(with(tiny_train(4, out), {"--lr", "nan"}), "lr");
+  expect_rejected(with(tiny_train(4, out), {"--lr", "-1"}), "lr");
+  expect_rejected(with(tiny_train(4, out), {"--clamp", "inf"}), "clamp");
+  expect_rejected(with(tiny_train(4, out), {"--epochs", "0"}), "--epochs");
+  expect_rejected(with(tiny_train(4, out), {"--batch", "0"}), "--batch");
+  expect_rejected(with(tiny_train(4, out), {"--threads", "0"}), "--threads");
+  expect_rejected(with(tiny_train(4, out), {"--max-seconds", "-1"}), "max_seconds");
+  expect_rejected(with(tiny_train(4, out), {"--checkpoint", out}), "--checkpoint");
+  expect_rejected(with(tiny_train(4, out), {"--resume", path("missing.ckpt")}), "--resume");
+  expect_rejected(with(tiny_train(4, out), {"--resume", path("garbage.innik")}), "garbage.innik");
+  // A model file is not a checkpoint.
+  expect_rejected(with(tiny_train(4, out), {"--resume", good_}), "good.innik");
+  expect_rejected(tiny_train(4, path("no/such/dir/t.innik")), "t.innik");
+  expect_rejected(tiny_train(4, path("directory.innik")), "directory.innik");
+  expect_rejected({"train", "--dof", "4"}, "--out");
+}
+
+// A checkpoint of a 4-DOF run handed to a 5-DOF run: refused, naming the
+// mismatch, and nothing written.
+TEST_F(CliBadInput, TrainResumeOfAnotherRobot) {
+  const std::string out4 = path("r4.innik"), ckpt = path("r4.innik.ckpt");
+  // A time budget ends the run at once and keeps its checkpoint.
+  const Outcome r = run_innik(with(tiny_train(4, out4), {"--max-seconds", "1e-9"}));
+  ASSERT_EQ(r.status, 0) << r.output;
+  ASSERT_TRUE(fs::exists(ckpt));
+  const std::string out5 = path("r5.innik");
+  expect_rejected(with(tiny_train(5, out5), {"--resume", ckpt}), "r4.innik.ckpt");
+  EXPECT_FALSE(fs::exists(out5));
+  expect_rejected(with(tiny_train(4, out5, 9), {"--resume", ckpt}), "r4.innik.ckpt");
+  EXPECT_FALSE(fs::exists(out5));
+}
+
+// Training that blows up (a learning rate of 10^4) stops with status 2 and
+// says why; no model is written from non-finite weights.
+TEST_F(CliBadInput, DivergingTrainingStopsWithAMessage) {
+  const std::string out = path("diverged.innik");
+  const Outcome r = run_innik(with(tiny_train(4, out), {"--lr", "1e4"}));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("training diverged"));
+  EXPECT_THAT(r.output, HasSubstr("non-finite"));
+  EXPECT_THAT(r.output, Not(HasSubstr("terminate called")));
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(CliBadInput, UnreadableModel) {
+  if (::geteuid() == 0) GTEST_SKIP() << "root reads files whatever their mode";
+  const std::string p = path("unreadable.innik");
+  write_bytes(p, read_bytes(good_));
+  ::chmod(p.c_str(), 0);
+  expect_rejected({"solve", "--model", p, "--pose", "1,0"}, "unreadable.innik");
+}
+
+}  // namespace
+}  // namespace innik

@@ -1,0 +1,53 @@
+// Regression test over the committed models: their figures on a fixed
+// 1000-pose subset must stay where tests/golden/models.json (written by
+// scripts/make-golden) recorded them. A change that moves the unrefined
+// RMSE by more than 2 % (relative), the refined success rate by more than
+// 0.002, or the diversity by more than 2 % fails here. The tolerances cover
+// float rounding differences between CPUs (AVX2 vs AVX-512 GEMMs); the
+// figures are otherwise deterministic.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "innik/data/dataset.hpp"
+#include "innik/eval/solution_metrics.hpp"
+#include "innik/solve/solver.hpp"
+
+namespace innik {
+namespace {
+
+TEST(Golden, CommittedModelsKeepTheirFigures) {
+  const std::string dir = INNIK_SOURCE_DIR;
+  std::ifstream in(dir + "/tests/golden/models.json");
+  ASSERT_TRUE(in) << "tests/golden/models.json is missing (scripts/make-golden)";
+  const nlohmann::json golden = nlohmann::json::parse(in);
+  const int poses = golden.at("poses"), k = golden.at("k");
+  ASSERT_GE(golden.at("models").size(), 1u);
+  for (const auto& [name, want] : golden.at("models").items()) {
+    SCOPED_TRACE(name);
+    auto model = std::make_shared<IkModel>(load_model(dir + "/models/" + name));
+    const nlohmann::json recipe = nlohmann::json::parse(model->recipe_json);
+    DatasetOptions d;
+    d.samples = recipe["dataset"]["samples"];
+    d.validation = recipe["dataset"]["validation"];
+    d.test = recipe["dataset"]["test"];
+    d.seed = recipe["dataset"]["seed"];
+    const DataSplits data = generate_dataset(*model->robot, model->prior, d);
+    const RowMatrixXd targets = data.test.pose.topRows(poses);
+    SolveOptions raw;
+    raw.refine_seeds = false;
+    const auto seeds = IkSolver(model, raw).solve_batch(targets, k);
+    const auto refined = IkSolver(model).solve_batch(targets, k);
+    const double rmse = solution_rmse(seeds);
+    const double success = success_rate(refined, kSuccessThreshold).solution_rate;
+    const double div = mean_diversity(refined).mean_pairwise;
+    EXPECT_NEAR(rmse, want.at("rmse_unrefined").get<double>(),
+                0.02 * want.at("rmse_unrefined").get<double>());
+    EXPECT_NEAR(success, want.at("success").get<double>(), 0.002);
+    EXPECT_NEAR(div, want.at("diversity").get<double>(), 0.02 * want.at("diversity").get<double>());
+  }
+}
+
+}  // namespace
+}  // namespace innik
