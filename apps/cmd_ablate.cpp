@@ -90,17 +90,17 @@ void run_ablate(const AblateArgs& a) {
       ReferencePosteriorOptions ro;
       ro.samples = a.reference_samples;
       ro.seed = a.seed;
-      const ReferencePosterior reference(base.robot, base.prior, ro);
+      const ReferencePosterior reference(base.shared_robot(), base.prior(), ro);
       std::vector<PosteriorTarget> targets;
       for (Eigen::Index i = 0; i < poses.rows(); ++i) {
         targets.push_back(reference.target(poses.row(i).transpose()));
       }
       for (const std::string& name : densities) {
         const ExPostDensitySpec spec = density_spec_from_cli(name, a.seed, a.fit_samples);
-        auto model = std::make_shared<IkModel>(base);
         const auto start = std::chrono::steady_clock::now();
         ExPostFitReport fit;
-        model->density = fit_expost_density(spec, model->inn, data.train, &fit);
+        const auto model = std::make_shared<const IkModel>(
+            base.with_density(fit_expost_density(spec, base.inn(), data.train, &fit), base.provenance()));
         Cell c;
         c.dof = dof;
         c.inn = inn_name;
@@ -199,7 +199,7 @@ void add_ablate_command(CLI::App& app) {
   cmd->add_option("--poses", a->poses, "Score on the first N test poses")
       ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 31));
   cmd->add_option("-k", a->k, "Solutions (latent draws) per pose")
-      ->check(CLI::Range(2, SolveOptions::kMaxSolutions));
+      ->check(CLI::Range(2, kMaxSolutions));
   cmd->add_option("--seed", a->seed,
                   "Seed of the latent draws, the EM initialisation and the "
                   "reference posterior");

@@ -76,7 +76,7 @@ void run_compare(const CompareArgs& a) {
   ro.samples = a.reference_samples;
   ro.radius = a.radius;
   ro.seed = a.seed;
-  const ReferencePosterior reference(model->robot, model->prior, ro);
+  const ReferencePosterior reference(model->shared_robot(), model->prior(), ro);
   std::vector<PosteriorTarget> targets;
   targets.reserve(static_cast<std::size_t>(poses.rows()));
   std::int64_t defined = 0;
@@ -102,12 +102,12 @@ void run_compare(const CompareArgs& a) {
   {
     NewtonOptions o;
     o.seed = a.seed;
-    const NewtonRaphsonSolver newton(model->robot, model->prior, o);
+    const NewtonRaphsonSolver newton(model->shared_robot(), model->prior(), o);
     rows.push_back(
         {"newton-raphson", summarize_solutions(solve_each(newton, poses, a.k), &targets)});
   }
   {
-    const LookupSolver lookup(model->robot, model->prior, std::move(data.train));
+    const LookupSolver lookup(model->shared_robot(), model->prior(), std::move(data.train));
     rows.push_back(
         {"lookup+refine", summarize_solutions(solve_each(lookup, poses, a.k), &targets)});
   }
@@ -154,8 +154,8 @@ void run_compare(const CompareArgs& a) {
     }
     return;
   }
-  std::printf("model      %s (%s, %d DOF, robot %s)\n", a.model.c_str(), model->method.c_str(),
-              model->dof(), model->robot->id().c_str());
+  std::printf("model      %s (%s, %d DOF, robot %s)\n", a.model.c_str(), model->method().c_str(),
+              model->dof(), model->robot().id().c_str());
   std::printf("protocol   first %lld test poses x k = %d solutions each, seed %llu\n",
               static_cast<long long>(poses.rows()), a.k, static_cast<unsigned long long>(a.seed));
   std::printf(
@@ -190,8 +190,7 @@ void add_compare_command(CLI::App& app) {
   cmd->add_option("--model", a->model, "Model file")->required();
   cmd->add_option("--poses", a->poses, "Use the first N test poses")
       ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 31));
-  cmd->add_option("-k", a->k, "Solutions per pose")
-      ->check(CLI::Range(1, SolveOptions::kMaxSolutions));
+  cmd->add_option("-k", a->k, "Solutions per pose")->check(CLI::Range(1, kMaxSolutions));
   cmd->add_option("--seed", a->seed,
                   "Seed of the latent draws, the Newton-Raphson starts "
                   "and the reference posterior")

@@ -32,12 +32,14 @@ nlohmann::json stats_json(const IkErrorStats& s) {
 }
 
 void run_eval(const EvalArgs& a) {
-  IkModel model = load_model(a.model);
-  const DataSplits data = dataset_of(model);
-  if (!a.refit.empty()) {
-    model.density =
-        fit_expost_density(density_spec_from_cli(a.refit, a.seed), model.inn, data.train);
-  }
+  const IkModel loaded = load_model(a.model);
+  const DataSplits data = dataset_of(loaded);
+  const IkModel model =
+      a.refit.empty()
+          ? loaded
+          : loaded.with_density(
+                fit_expost_density(density_spec_from_cli(a.refit, a.seed), loaded.inn(), data.train),
+                loaded.provenance());
   EvalOptions o;
   o.samples_per_pose = a.samples_per_pose;
   o.max_poses = a.poses;
@@ -46,16 +48,16 @@ void run_eval(const EvalArgs& a) {
   // Models that sample N(0, I) (INN 1) are also scored with a Gaussian fitted
   // ex post to their latents, for comparison with INN 2.
   double rmse_expost = -1;
-  if (model.density->kind() == DensityKind::kStandardNormal) {
-    IkModel refit = model;
-    refit.density = fit_expost_density(DensityKind::kGaussian, model.inn, data.train);
+  if (model.density().kind() == DensityKind::kStandardNormal) {
+    const IkModel refit = model.with_density(
+        fit_expost_density(DensityKind::kGaussian, model.inn(), data.train), model.provenance());
     rmse_expost = evaluate_model(refit, data.test, o).own_density.rmse;
   }
   if (a.json) {
     nlohmann::json j = {
         {"model", a.model},
         {"dof", model.dof()},
-        {"method", model.method},
+        {"method", model.method()},
         {"density", r.density},
         {"test_poses", r.test_poses},
         {"samples_per_pose", r.samples_per_pose},
@@ -80,7 +82,7 @@ void run_eval(const EvalArgs& a) {
     std::cout << j.dump(2) << "\n";
     return;
   }
-  std::printf("model        %s (%s, %d DOF, density %s)\n", a.model.c_str(), model.method.c_str(),
+  std::printf("model        %s (%s, %d DOF, density %s)\n", a.model.c_str(), model.method().c_str(),
               model.dof(), r.density.c_str());
   std::printf(
       "protocol     %lld test poses x %d latent samples; RMSE is Euclidean "

@@ -14,6 +14,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "innik/core/file_error.hpp"
+#include "innik/core/random_streams.hpp"
 #include "innik/core/write_file.hpp"
 #include "innik/eval/metrics.hpp"
 #include "innik/solve/solver.hpp"
@@ -56,10 +57,10 @@ void write_svg(const std::string& out, const Svg& svg) {
 }
 
 const PlanarChain& planar_arm_of(const IkModel& model) {
-  const auto* arm = dynamic_cast<const PlanarChain*>(model.robot.get());
+  const auto* arm = dynamic_cast<const PlanarChain*>(&model.robot());
   if (!arm) {
     throw std::invalid_argument("--model: plot draws planar arms; this model's robot is " +
-                                model.robot->id());
+                                model.robot().id());
   }
   return *arm;
 }
@@ -129,9 +130,9 @@ void draw_arm_panel(Svg& svg, double left, const PlanarChain& arm, const Eigen::
 
 void run_solutions(const SolutionsArgs& a) {
   check_out(a.out);
-  if (a.k < 1 || a.k > SolveOptions::kMaxSolutions) {
-    throw std::invalid_argument("-k: must be in 1.." + std::to_string(SolveOptions::kMaxSolutions) +
-                                ", got " + std::to_string(a.k));
+  if (a.k < 1 || a.k > kMaxSolutions) {
+    throw std::invalid_argument("-k: must be in 1.." + std::to_string(kMaxSolutions) + ", got " +
+                                std::to_string(a.k));
   }
   auto model = std::make_shared<IkModel>(load_model(a.model));
   const PlanarChain& arm = planar_arm_of(*model);
@@ -160,7 +161,7 @@ void run_solutions(const SolutionsArgs& a) {
   sub.fill = "#555";
   svg.text(20, 44,
            "left: the INN's seeds g⁻¹([target, z]), z ~ " +
-               std::string(density_kind_name(model->density->kind())) +
+               std::string(density_kind_name(model->density().kind())) +
                " ex-post density; right: the same seeds after Ceres refinement",
            sub);
   draw_arm_panel(svg, 70, arm, pose, seeds, palette(1), "seed",
@@ -190,7 +191,7 @@ Curve curve_of(const std::string& path, const std::string& label, bool by_second
   const IkModel model = load_model(path);
   nlohmann::json summary;
   try {
-    summary = nlohmann::json::parse(model.summary_json);
+    summary = nlohmann::json::parse(model.provenance().summary_json);
   } catch (const std::exception& e) {
     throw FileError(path, std::string("its training summary is not JSON: ") + e.what());
   }
@@ -331,9 +332,9 @@ std::vector<Eigen::Vector2d> ellipse(const Eigen::VectorXd& mean, const Eigen::M
 
 void run_latents(const LatentsArgs& a) {
   check_out(a.out);
-  if (a.k < 1 || a.k > SolveOptions::kMaxSolutions) {
-    throw std::invalid_argument("-k: must be in 1.." + std::to_string(SolveOptions::kMaxSolutions) +
-                                ", got " + std::to_string(a.k));
+  if (a.k < 1 || a.k > kMaxSolutions) {
+    throw std::invalid_argument("-k: must be in 1.." + std::to_string(kMaxSolutions) + ", got " +
+                                std::to_string(a.k));
   }
   if (a.points < 1) throw std::invalid_argument("--points: must be >= 1");
   if (a.fit_samples < 0) throw std::invalid_argument("--fit-samples: must be >= 0");
@@ -354,14 +355,14 @@ void run_latents(const LatentsArgs& a) {
     subset.pose = data.train.pose.topRows(a.fit_samples);
     fit_set = &subset;
   }
-  const auto marginal = fit_expost_density(DensityKind::kGaussian, model.inn, *fit_set);
+  const auto marginal = fit_expost_density(DensityKind::kGaussian, model.inn(), *fit_set);
   const auto conditional =
-      fit_expost_density(DensityKind::kConditionalGaussian, model.inn, *fit_set);
+      fit_expost_density(DensityKind::kConditionalGaussian, model.inn(), *fit_set);
   const auto& g = dynamic_cast<const Gaussian&>(*marginal);
   const auto& cg = dynamic_cast<const ConditionalGaussian&>(*conditional);
 
   const Eigen::Index shown = std::min<Eigen::Index>(a.points, data.train.size());
-  const RowMatrixXd z = forward_inn(model.inn, data.train.theta.topRows(shown)).rightCols(d);
+  const RowMatrixXd z = forward_inn(model.inn(), data.train.theta.topRows(shown)).rightCols(d);
   // The true conditional: training latents whose pose is near the target.
   std::vector<Eigen::Index> near_rows;
   for (Eigen::Index i = 0; i < data.train.size() && near_rows.size() < 500; ++i) {
@@ -373,8 +374,8 @@ void run_latents(const LatentsArgs& a) {
   }
   const RowMatrixXd z_near = near_rows.empty()
                                  ? RowMatrixXd(0, d)
-                                 : RowMatrixXd(forward_inn(model.inn, near_theta).rightCols(d));
-  Rng rng(a.seed);
+                                 : RowMatrixXd(forward_inn(model.inn(), near_theta).rightCols(d));
+  Rng rng(stream_seed(a.seed, StreamDomain::kPlotLatents));
   const RowMatrixXd seeds_marginal = marginal->sample(rng, a.k);
   const RowMatrixXd seeds_conditional = conditional->sample(rng, a.k, pose);
 
@@ -416,7 +417,7 @@ void run_latents(const LatentsArgs& a) {
            (d > 2 ? "first two of " + std::to_string(d) + " latent dimensions; " : std::string()) +
                std::to_string(shown) + " of " + std::to_string(data.train.size()) +
                " training latents; Gaussians fitted to " + std::to_string(fit_set->size()) +
-               "; the model samples from: " + std::string(density_kind_name(model.density->kind())),
+               "; the model samples from: " + std::string(density_kind_name(model.density().kind())),
            sub);
   svg.text(20, 60,
            std::to_string(a.k) + " seeds each for the target (" + fmt("%g", pose[0]) + ", " +

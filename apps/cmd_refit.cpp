@@ -25,18 +25,20 @@ struct RefitArgs {
 void run_refit(const RefitArgs& a) {
   if (a.out.empty()) throw std::invalid_argument("--out: a model file name is required");
   const ExPostDensitySpec spec = density_spec_from_cli(a.density, a.seed, a.samples);
-  IkModel model = load_model(a.model);
-  const DataSplits data = dataset_of(model);
+  const IkModel loaded = load_model(a.model);
+  const DataSplits data = dataset_of(loaded);
   ExPostFitReport fit;
-  model.density = fit_expost_density(spec, model.inn, data.train, &fit);
-  nlohmann::json recipe = nlohmann::json::parse(model.recipe_json);
+  std::shared_ptr<const LatentDensity> density =
+      fit_expost_density(spec, loaded.inn(), data.train, &fit);
+  ModelProvenance provenance = loaded.provenance();
+  nlohmann::json recipe = nlohmann::json::parse(provenance.recipe_json);
   if (!recipe.is_object()) recipe = nlohmann::json::object();
   const nlohmann::json previous = recipe.contains("density") ? recipe["density"] : nlohmann::json();
   recipe["density"] = density_spec_name(spec);
   recipe["density_fit"] = density_fit_json(spec, fit);
   recipe["density_fit"]["refit_from"] = {{"model", a.model}, {"density", previous}};
-  model.recipe_json = recipe.dump();
-  save_model(a.out, model);
+  provenance.recipe_json = recipe.dump();
+  save_model(a.out, loaded.with_density(std::move(density), std::move(provenance)));
   if (a.json) {
     std::cout << recipe["density_fit"].dump(2) << "\n";
   } else if (!a.quiet) {

@@ -86,10 +86,10 @@ void run_reproduce(const ReproduceArgs& a) {
       const DataSplits data = dataset_of(model);
       EvalOptions o;  // the paper's protocol: every test pose, 10 samples
       c.eval = evaluate_model(model, data.test, o);
-      const auto summary = nlohmann::json::parse(model.summary_json);
-      c.budget = {{"hidden", model.inn.config().hidden},
-                  {"blocks", model.inn.config().blocks},
-                  {"parameters", model.inn.num_params()},
+      const auto summary = nlohmann::json::parse(model.provenance().summary_json);
+      c.budget = {{"hidden", model.inn().config().hidden},
+                  {"blocks", model.inn().config().blocks},
+                  {"parameters", model.inn().num_params()},
                   {"samples_seen", summary.value("samples_seen", -1)},
                   {"train_seconds", summary.value("seconds", -1.0)}};
       cells.push_back(std::move(c));

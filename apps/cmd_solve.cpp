@@ -79,8 +79,7 @@ void add_solve_command(CLI::App& app) {
   cmd->add_option("--model", a->model, "Model file")->required();
   cmd->add_option("--pose", a->pose, "Target pose, comma-separated (x,y for a planar arm)")
       ->required();
-  cmd->add_option("-k", a->k, "Number of solutions")
-      ->check(CLI::Range(1, SolveOptions::kMaxSolutions));
+  cmd->add_option("-k", a->k, "Number of solutions")->check(CLI::Range(1, kMaxSolutions));
   cmd->add_option("--seed", a->seed, "Seed of the latent draws")->check(CLI::NonNegativeNumber);
   auto* backend =
       cmd->add_option("--backend", a->backend, "Refinement: tiny (ceres::TinySolver) or ceres");

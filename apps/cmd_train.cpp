@@ -179,25 +179,20 @@ void run_train(const TrainArgs& a) {
 
   // Step 2 (paper Sec. 3): fit the density to z = g_z(θ) over the training set.
   ExPostFitReport fit;
-  IkModel model;
-  model.robot = robot;
-  model.prior = prior;
-  model.inn = inn;
-  model.density = fit_expost_density(density_spec, inn, data.train, &fit);
+  std::shared_ptr<const LatentDensity> density =
+      fit_expost_density(density_spec, inn, data.train, &fit);
   if (fit.regularized && !a.quiet) std::fprintf(stderr, "innik: %s\n", fit.message.c_str());
-  model.method = a.method;
-  nlohmann::json recipe = {
+  ModelProvenance provenance;
+  provenance.method = a.method;
+  provenance.dataset = DatasetRecipe{data_options.samples, data_options.validation,
+                                     data_options.test, data_options.seed};
+  provenance.recipe_json = nlohmann::json{
       {"train", nlohmann::json::parse(to_json(o))},
-      {"dataset",
-       {{"samples", data_options.samples},
-        {"validation", data_options.validation},
-        {"test", data_options.test},
-        {"seed", data_options.seed}}},
       {"density", density_spec_name(density_spec)},
       {"density_fit", density_fit_json(density_spec, fit)},
-  };
-  model.recipe_json = recipe.dump();
-  model.summary_json = to_json(summary);
+  }.dump();
+  provenance.summary_json = to_json(summary);
+  const IkModel model(robot, prior, inn, std::move(density), std::move(provenance));
   save_model(a.out, model);
   if (summary.termination == TrainTermination::kTimeBudget) {
     // A budget-capped run can go on: keep its checkpoint.
@@ -209,7 +204,7 @@ void run_train(const TrainArgs& a) {
     std::remove(o.checkpoint_path.c_str());  // the model supersedes it
   }
   if (a.json) {
-    std::cout << nlohmann::json::parse(model.summary_json).dump(2) << "\n";
+    std::cout << nlohmann::json::parse(model.provenance().summary_json).dump(2) << "\n";
   } else if (!a.quiet) {
     std::fprintf(stderr, "%s\nwrote %s\n", summary.brief_report().c_str(), a.out.c_str());
   }

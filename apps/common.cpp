@@ -79,23 +79,21 @@ void check_output_path(const std::string& option, const std::string& path) {
 }
 
 DatasetOptions dataset_options_of(const IkModel& model) {
-  DatasetOptions o;
-  try {
-    const auto recipe = nlohmann::json::parse(model.recipe_json);
-    const auto& d = recipe.at("dataset");
-    o.samples = d.at("samples");
-    o.validation = d.at("validation");
-    o.test = d.at("test");
-    o.seed = d.at("seed");
-  } catch (const std::exception& e) {
-    throw std::invalid_argument(std::string("model: its recipe lacks the dataset settings (") +
-                                e.what() + ")");
+  const std::optional<DatasetRecipe>& d = model.provenance().dataset;
+  if (!d) {
+    throw std::invalid_argument(
+        "model: its recipe has no dataset settings (trained on data innik did not generate)");
   }
+  DatasetOptions o;
+  o.samples = d->samples;
+  o.validation = d->validation;
+  o.test = d->test;
+  o.seed = d->seed;
   return o;
 }
 
 DataSplits dataset_of(const IkModel& model) {
-  return generate_dataset(*model.robot, model.prior, dataset_options_of(model));
+  return generate_dataset(model.robot(), model.prior(), dataset_options_of(model));
 }
 
 nlohmann::json to_json(const Eigen::VectorXd& v) {

@@ -46,7 +46,7 @@ struct Fixture {
       d.validation = 10000;
       d.test = 1000;
       d.seed = 12345;  // poses the model never saw
-      x.poses = innik::generate_dataset(*x.model->robot, x.model->prior, d).test.pose;
+      x.poses = innik::generate_dataset(*x.model->shared_robot(), x.model->prior(), d).test.pose;
       return x;
     }();
     return f;
@@ -96,7 +96,7 @@ void BM_SolveInnSeedsOnly(benchmark::State& state) {
 
 void BM_SolveNewtonRaphson(benchmark::State& state) {
   const Fixture& f = Fixture::get();
-  time_solves(state, innik::NewtonRaphsonSolver(f.model->robot, f.model->prior));
+  time_solves(state, innik::NewtonRaphsonSolver(f.model->shared_robot(), f.model->prior()));
 }
 
 // CPU seconds per solution and the success rate of `solve` over `poses` poses.
@@ -115,7 +115,7 @@ void BM_PerSolutionVsNewton(benchmark::State& state) {
   const Fixture& f = Fixture::get();
   const int k = static_cast<int>(state.range(0));
   const innik::IkSolver inn(f.model);
-  const innik::NewtonRaphsonSolver nr(f.model->robot, f.model->prior);
+  const innik::NewtonRaphsonSolver nr(f.model->shared_robot(), f.model->prior());
   innik::Solutions out;
   innik::SolveWorkspace ws;
   auto inn_solve = [&](const Eigen::VectorXd& pose, int kk) {
@@ -136,7 +136,7 @@ void BM_PerSolutionVsNewton(benchmark::State& state) {
   state.counters["ratio_to_nr"] = t_inn / t_nr;
   state.counters["inn_success"] = ok_inn;
   state.counters["nr_success"] = ok_nr;
-  state.counters["hidden"] = f.model->inn.config().hidden;
+  state.counters["hidden"] = f.model->inn().config().hidden;
 }
 
 // solve_batch over all 1000 poses, k = 10, on range(0) threads.

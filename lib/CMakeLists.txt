@@ -1,5 +1,7 @@
 add_library(innik
   src/core/atomic_file.cpp
+  src/core/json_text.cpp
+  src/core/parallel.cpp
   src/core/safetensors.cpp
   src/core/version.cpp
   src/data/dataset.cpp
@@ -10,8 +12,12 @@ add_library(innik
   src/eval/solution_metrics.cpp
   src/model/model.cpp
   src/nn/inn.cpp
+  src/nn/inn_batch.cpp
+  src/nn/inn_config_json.cpp
+  src/robot/ik_error.cpp
   src/robot/kinematics.cpp
   src/robot/prior.cpp
+  src/solve/checks.cpp
   src/solve/lookup.cpp
   src/solve/newton.cpp
   src/solve/refine.cpp
@@ -22,6 +28,7 @@ add_library(innik
   src/train/losses.cpp
   src/train/nlopt_optimizer.cpp
   src/train/optim.cpp
+  src/train/reconstruction.cpp
   src/train/train.cpp
 )
 add_library(innik::innik ALIAS innik)

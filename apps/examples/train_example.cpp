@@ -36,14 +36,16 @@ int main(int argc, char** argv) {
   const innik::TrainSummary summary = innik::train(inn, *robot, data, options);
   std::cout << summary.brief_report() << "\n";
 
-  innik::IkModel model;
-  model.robot = robot;
-  model.prior = prior;
-  model.inn = inn;
-  model.density = innik::fit_expost_density(innik::DensityKind::kGaussian, inn, data.train);
-  model.method = "expost";
-  model.summary_json = innik::to_json(summary);  // innik plot training reads it
-  innik::save_model(out, model);                 // atomically
+  // Step 2 (the ex-post density), then the model: built whole, immutable.
+  innik::ModelProvenance provenance;
+  provenance.method = "expost";
+  provenance.dataset = innik::DatasetRecipe{data_options.samples, data_options.validation,
+                                            data_options.test, data_options.seed};
+  provenance.summary_json = innik::to_json(summary);  // innik plot training reads it
+  const innik::IkModel model(robot, prior, inn,
+                             innik::fit_expost_density(innik::DensityKind::kGaussian, inn, data.train),
+                             provenance);
+  innik::save_model(out, model);  // atomically
 
   auto shared = std::make_shared<const innik::IkModel>(innik::load_model(out));
   const innik::Solutions s = innik::IkSolver(shared).solve(Eigen::Vector2d(1.5, 0.8), 10);

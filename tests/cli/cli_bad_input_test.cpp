@@ -30,8 +30,10 @@ struct Outcome {
   std::string output;  // stdout and stderr together
 };
 
-// Runs the built innik with `args`; stdout and stderr go to one pipe.
-Outcome run_innik(const std::vector<std::string>& args) {
+// Runs the built innik with `args`; stdout and stderr go to one pipe. With
+// as_user != 0 (root only), the child drops to that user id first.
+Outcome run_innik(const std::vector<std::string>& args, uid_t as_user = 0,
+                  const std::string& program = INNIK_CLI_PATH) {
   int fds[2];
   if (::pipe(fds) != 0) throw std::runtime_error("pipe failed");
   const pid_t pid = ::fork();
@@ -41,9 +43,10 @@ Outcome run_innik(const std::vector<std::string>& args) {
     ::dup2(fds[1], 2);
     ::close(fds[0]);
     ::close(fds[1]);
+    if (as_user != 0 && (::setgid(as_user) != 0 || ::setuid(as_user) != 0)) ::_exit(126);
     std::vector<char*> argv;
-    std::string program = INNIK_CLI_PATH;
-    argv.push_back(program.data());
+    std::string name = program;
+    argv.push_back(name.data());
     std::vector<std::string> copy = args;
     for (std::string& a : copy) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -72,9 +75,10 @@ std::string joined(const std::vector<std::string>& args) {
 int g_cases = 0;  // bad inputs tried, printed at the end (docs/reliability.md)
 
 // Exit status 2, exactly one line of output, naming `keyword`.
-void expect_rejected(const std::vector<std::string>& args, const std::string& keyword) {
+void expect_rejected(const std::vector<std::string>& args, const std::string& keyword,
+                     uid_t as_user = 0, const std::string& program = INNIK_CLI_PATH) {
   ++g_cases;
-  const Outcome r = run_innik(args);
+  const Outcome r = run_innik(args, as_user, program);
   SCOPED_TRACE(joined(args) + "\n" + r.output);
   EXPECT_EQ(r.status, 2);
   EXPECT_THAT(r.output, HasSubstr(keyword));
@@ -178,7 +182,7 @@ TEST_F(CliBadInput, SolveRefusesBadCountsAndOptions) {
   };
   expect_rejected(solve({"-k", "0"}), "-k");
   expect_rejected(solve({"-k", "-3"}), "-k");
-  expect_rejected(solve({"-k", std::to_string(SolveOptions::kMaxSolutions + 1)}), "-k");
+  expect_rejected(solve({"-k", std::to_string(kMaxSolutions + 1)}), "-k");
   expect_rejected(solve({"-k", "99999999999999999999"}), "-k");
   expect_rejected(solve({"-k", "ten"}), "-k");
   expect_rejected(solve({"--tolerance", "-1"}), "tolerance");
@@ -322,11 +326,22 @@ TEST_F(CliBadInput, DivergingTrainingStopsWithAMessage) {
 }
 
 TEST_F(CliBadInput, UnreadableModel) {
-  if (::geteuid() == 0) GTEST_SKIP() << "root reads files whatever their mode";
   const std::string p = path("unreadable.innik");
   write_bytes(p, read_bytes(good_));
   ::chmod(p.c_str(), 0);
-  expect_rejected({"solve", "--model", p, "--pose", "1,0"}, "unreadable.innik");
+  // Root reads files whatever their mode (CI runs as root): the CLI then
+  // runs as the unprivileged "nobody" (65534), from a copy in the test
+  // directory (the build tree may be out of its reach), entering the
+  // directory but unable to read the file.
+  if (::geteuid() != 0) {
+    expect_rejected({"solve", "--model", p, "--pose", "1,0"}, "unreadable.innik");
+    return;
+  }
+  const std::string program = path("innik-copy");
+  fs::copy_file(INNIK_CLI_PATH, program, fs::copy_options::overwrite_existing);
+  ::chmod(program.c_str(), 0755);
+  ::chmod(dir_.c_str(), 0711);
+  expect_rejected({"solve", "--model", p, "--pose", "1,0"}, "unreadable.innik", 65534, program);
 }
 
 }  // namespace

@@ -122,15 +122,15 @@ TEST(DocsTest, NumpyReaderMatchesTheLibrary) {
     const auto lines = parse_lines(out);
 
     ASSERT_EQ(lines.count("robot"), 1u) << out;
-    EXPECT_EQ(lines.at("robot").at(0), model.robot->id());
-    EXPECT_EQ(lines.at("density").at(0), innik::density_kind_name(model.density->kind()));
+    EXPECT_EQ(lines.at("robot").at(0), model.robot().id());
+    EXPECT_EQ(lines.at("density").at(0), innik::density_kind_name(model.density().kind()));
     // Two tensors per dense layer, 2 subnets per block, the permutations
     // between blocks, 4 of the prior and 2 of the Gaussian.
-    const auto& c = model.inn.config();
+    const auto& c = model.inn().config();
     EXPECT_EQ(std::stoi(lines.at("tensors").at(0)),
               c.blocks * 2 * (c.hidden_layers + 1) * 2 + (c.blocks - 1) + 4 + 2);
     // The density's mean is stored in double: read back exactly.
-    const auto& mean = dynamic_cast<const innik::Gaussian&>(*model.density).mean();
+    const auto& mean = dynamic_cast<const innik::Gaussian&>(model.density()).mean();
     ASSERT_EQ(lines.at("density.mean").size(), static_cast<std::size_t>(mean.size()));
     for (int i = 0; i < mean.size(); ++i) {
       EXPECT_EQ(std::stod(lines.at("density.mean")[i]), mean[i]);
@@ -138,7 +138,7 @@ TEST(DocsTest, NumpyReaderMatchesTheLibrary) {
     // numpy's float64 forward pass from the stored float weights against the
     // library's double network built from the same weights: the same sums
     // in another order.
-    const innik::Inn<double> inn = model.inn.cast<double>();
+    const innik::Inn<double> inn = model.inn().cast<double>();
     innik::Inn<double>::Workspace ws;
     innik::RowMat<double> in(1, n), g(1, n);
     in.row(0) = theta.transpose();
@@ -148,7 +148,7 @@ TEST(DocsTest, NumpyReaderMatchesTheLibrary) {
       EXPECT_NEAR(std::stod(lines.at("g(theta)")[i]), g(0, i), 1e-12) << "output " << i;
     }
     // And the pose part is the arm's forward kinematics, to the INN's fit.
-    const Eigen::VectorXd pose = model.robot->forward(theta);
+    const Eigen::VectorXd pose = model.robot().forward(theta);
     EXPECT_NEAR(g(0, 0), pose[0], 0.05);
     EXPECT_NEAR(g(0, 1), pose[1], 0.05);
   }

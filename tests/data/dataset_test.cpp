@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "core/safetensors.hpp"
+
 #include <cstdio>
 #include <fstream>
 
@@ -167,7 +169,12 @@ TEST_F(DatasetFile, ForeignAndCorruptFilesRefused) {
   write_raw("");
   expect_refused("truncated");
   write_raw("PK\x03\x04 this is a zip file, not a dataset");
-  expect_refused("bad magic");
+  expect_refused("header");
+  // A model file (or any other safetensors file) is not a cache.
+  detail::TensorFile other;
+  other.metadata["format"] = "innik-model";
+  detail::save_safetensors(path_, other);
+  expect_refused("not an innik dataset cache");
   const PlanarChain arm = paper_arm(4);
   DatasetOptions o = small(1);
   o.samples = 40;
@@ -178,17 +185,18 @@ TEST_F(DatasetFile, ForeignAndCorruptFilesRefused) {
   bytes[bytes.size() / 2] ^= 0x10;
   write_raw(bytes);
   expect_refused("checksum");
-  bytes = read_raw();
-  bytes[bytes.size() / 2] ^= 0x10;
-  bytes[8] = 9;  // format version 9
+  bytes[bytes.size() / 2] ^= 0x10;  // repaired
   write_raw(bytes);
-  expect_refused("version 9");
+  detail::TensorFile file = detail::load_safetensors(path_);
+  file.metadata["format_version"] = "9";
+  detail::save_safetensors(path_, file);
+  expect_refused("version \"9\"");
   EXPECT_THROW(load_dataset(path_ + ".missing"), FileError);
   EXPECT_THROW(load_dataset(::testing::TempDir()), FileError);
 }
 
-// A well-formed cache (checksum and sizes right) whose header sizes are not
-// those of the robot it names: its rows would be read as another arm's.
+// A well-formed cache (checksum right) whose tensors are not shaped for the
+// robot it names: its rows would be read as another arm's.
 TEST_F(DatasetFile, SizesOfAnotherRobotRefused) {
   const PlanarChain arm = paper_arm(4);
   DatasetOptions o = small(1);
@@ -198,7 +206,7 @@ TEST_F(DatasetFile, SizesOfAnotherRobotRefused) {
   DataSplits d = generate_dataset(arm, JointPrior::paper(4), o);
   d.robot_id = paper_arm(3).id();  // 3 joints named, 4 columns stored
   save_dataset(path_, d);
-  expect_refused("has dof 3");
+  expect_refused("expected [3]");
 }
 
 // Found by fuzzing (tests/fuzz/crashers/dataset/crash-5ac3641c...): an empty
@@ -213,7 +221,7 @@ TEST_F(DatasetFile, EmptySplitRefused) {
   d.train.theta.resize(0, 2);
   d.train.pose.resize(0, 2);
   save_dataset(path_, d);
-  expect_refused("a split holds no samples");
+  expect_refused("holds no samples");
 }
 
 TEST(DatasetBytes, DecodeMatchesLoad) {

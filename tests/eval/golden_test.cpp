@@ -1,8 +1,11 @@
 // Regression test over the committed models: their figures on a fixed
 // 1000-pose subset must stay where tests/golden/models.json (written by
 // scripts/make-golden) recorded them. A change that moves the unrefined
-// RMSE by more than 2 % (relative), the refined success rate by more than
-// 0.002, or the diversity by more than 2 % fails here. The tolerances cover
+// RMSE by more than 2 % (relative), the posterior MMD of the unrefined seeds
+// by more than 10 % (relative; on the first `mmd_poses` poses), the refined
+// success rate by more than 0.002, or the diversity by more than 2 % fails
+// here. The unrefined figures bind the network itself: refinement rescues
+// almost any seed, so the refined ones alone would not catch a regression. The tolerances cover
 // float rounding differences between CPUs (AVX2 vs AVX-512 GEMMs); the
 // figures are otherwise deterministic.
 #include <gtest/gtest.h>
@@ -27,23 +30,34 @@ TEST(Golden, CommittedModelsKeepTheirFigures) {
   for (const auto& [name, want] : golden.at("models").items()) {
     SCOPED_TRACE(name);
     auto model = std::make_shared<IkModel>(load_model(dir + "/models/" + name));
-    const nlohmann::json recipe = nlohmann::json::parse(model->recipe_json);
+    const nlohmann::json recipe = nlohmann::json::parse(model->provenance().recipe_json);
     DatasetOptions d;
     d.samples = recipe["dataset"]["samples"];
     d.validation = recipe["dataset"]["validation"];
     d.test = recipe["dataset"]["test"];
     d.seed = recipe["dataset"]["seed"];
-    const DataSplits data = generate_dataset(*model->robot, model->prior, d);
+    const DataSplits data = generate_dataset(model->robot(), model->prior(), d);
     const RowMatrixXd targets = data.test.pose.topRows(poses);
     SolveOptions raw;
     raw.refine_seeds = false;
     const auto seeds = IkSolver(model, raw).solve_batch(targets, k);
     const auto refined = IkSolver(model).solve_batch(targets, k);
     const double rmse = solution_rmse(seeds);
+    // Posterior fidelity of the seeds, as `innik compare` measures it.
+    ReferencePosteriorOptions ro;
+    ro.samples = golden.at("reference_samples");
+    const ReferencePosterior reference(model->shared_robot(), model->prior(), ro);
+    const int mmd_poses = golden.at("mmd_poses");
+    std::vector<PosteriorTarget> targets;
+    for (int i = 0; i < mmd_poses; ++i) targets.push_back(reference.target(data.test.pose.row(i).transpose()));
+    const std::vector<Solutions> mmd_seeds(seeds.begin(), seeds.begin() + mmd_poses);
+    const double mmd = summarize_solutions(mmd_seeds, &targets).posterior_mmd;
     const double success = success_rate(refined, kSuccessThreshold).solution_rate;
     const double div = mean_diversity(refined).mean_pairwise;
     EXPECT_NEAR(rmse, want.at("rmse_unrefined").get<double>(),
                 0.02 * want.at("rmse_unrefined").get<double>());
+    EXPECT_NEAR(mmd, want.at("posterior_mmd").get<double>(),
+                0.10 * want.at("posterior_mmd").get<double>());
     EXPECT_NEAR(success, want.at("success").get<double>(), 0.002);
     EXPECT_NEAR(div, want.at("diversity").get<double>(), 0.02 * want.at("diversity").get<double>());
   }

@@ -1,28 +1,19 @@
 // libFuzzer target for the dataset cache loader: any bytes either decode
 // into splits consistent with their header, or throw FileError; each input
-// is tried as it is and with its checksum repaired.
+// is tried as it is and, when it parses as safetensors, with its checksum
+// repaired (so mutations reach the checks behind the checksum).
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 
 #include "innik/core/file_error.hpp"
 #include "innik/data/dataset.hpp"
+#include "core/safetensors.hpp"
+#include "data/cache_checksum.hpp"
 
 namespace {
-
-// The cache's checksum (64-bit FNV-1a over everything before it), so that
-// mutated inputs can also reach the checks behind the checksum.
-std::uint64_t fnv1a(const char* data, std::size_t n) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (std::size_t i = 0; i < n; ++i) {
-    h ^= static_cast<unsigned char>(data[i]);
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
 
 void decode_and_check(std::string_view bytes) {
   innik::DataSplits splits;
@@ -48,11 +39,18 @@ void decode_and_check(std::string_view bytes) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   std::string bytes(reinterpret_cast<const char*>(data), size);
   decode_and_check(bytes);
-  // The same input with its last 8 bytes replaced by the right checksum.
-  if (bytes.size() >= 8) {
-    const std::uint64_t sum = fnv1a(bytes.data(), bytes.size() - 8);
-    std::memcpy(bytes.data() + bytes.size() - 8, &sum, sizeof(sum));
-    decode_and_check(bytes);
+  innik::detail::TensorFile file;
+  try {
+    file = innik::detail::decode_safetensors(bytes, "fuzz.cache");
+  } catch (const innik::FileError&) {
+    return 0;
   }
+  file.metadata["checksum"] = std::to_string(innik::detail::dataset_cache_checksum(file));
+  try {
+    bytes = innik::detail::encode_safetensors(file);
+  } catch (const std::invalid_argument&) {
+    return 0;  // names the encoder refuses (not UTF-8): not a writable cache
+  }
+  decode_and_check(bytes);
   return 0;
 }

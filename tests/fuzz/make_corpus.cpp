@@ -18,11 +18,10 @@ using namespace innik;
 
 IkModel tiny_model(int dof, int blocks, int hidden, int hidden_layers, DensityKind kind,
                    bool limits) {
-  IkModel model;
-  model.robot = std::make_shared<PlanarChain>(paper_arm(dof));
-  model.prior = JointPrior::paper(dof);
+  auto robot = std::make_shared<PlanarChain>(paper_arm(dof));
+  JointPrior prior = JointPrior::paper(dof);
   if (limits) {
-    model.prior =
+    prior =
         JointPrior(Eigen::VectorXd::Zero(dof), Eigen::VectorXd::Constant(dof, 0.5),
                    Eigen::VectorXd::Constant(dof, -3.0), Eigen::VectorXd::Constant(dof, 3.0));
   }
@@ -32,24 +31,24 @@ IkModel tiny_model(int dof, int blocks, int hidden, int hidden_layers, DensityKi
   c.hidden = hidden;
   c.hidden_layers = hidden_layers;
   c.seed = 7;
-  model.inn = Inn<float>(c);
-  const int m = model.robot->pose_dim(), d = dof - m;
+  const int m = robot->pose_dim(), d = dof - m;
+  std::shared_ptr<const LatentDensity> density;
   switch (kind) {
     case DensityKind::kStandardNormal:
-      model.density = std::make_unique<StandardNormal>(d);
+      density = std::make_unique<StandardNormal>(d);
       break;
     case DensityKind::kGaussian:
-      model.density = std::make_unique<Gaussian>(Eigen::VectorXd::Constant(d, 0.1),
+      density = std::make_unique<Gaussian>(Eigen::VectorXd::Constant(d, 0.1),
                                                  Eigen::MatrixXd::Identity(d, d) * 0.5);
       break;
     case DensityKind::kConditionalGaussian: {
       Eigen::MatrixXd cov = Eigen::MatrixXd::Identity(dof, dof);
       cov(0, dof - 1) = cov(dof - 1, 0) = 0.3;
-      model.density = std::make_unique<ConditionalGaussian>(m, Eigen::VectorXd::Zero(dof), cov);
+      density = std::make_unique<ConditionalGaussian>(m, Eigen::VectorXd::Zero(dof), cov);
       break;
     }
     case DensityKind::kGaussianMixture:
-      model.density = std::make_unique<GaussianMixture>(
+      density = std::make_unique<GaussianMixture>(
           Eigen::Vector2d(0.25, 0.75),
           std::vector<Eigen::VectorXd>{Eigen::VectorXd::Constant(d, -0.5),
                                        Eigen::VectorXd::Constant(d, 0.5)},
@@ -57,7 +56,7 @@ IkModel tiny_model(int dof, int blocks, int hidden, int hidden_layers, DensityKi
                                        Eigen::MatrixXd::Identity(d, d) * 0.4});
       break;
     case DensityKind::kConditionalGaussianMixture:
-      model.density = std::make_unique<ConditionalGaussianMixture>(
+      density = std::make_unique<ConditionalGaussianMixture>(
           m, Eigen::Vector2d(0.5, 0.5),
           std::vector<Eigen::VectorXd>{Eigen::VectorXd::Constant(dof, -0.2),
                                        Eigen::VectorXd::Constant(dof, 0.3)},
@@ -65,9 +64,11 @@ IkModel tiny_model(int dof, int blocks, int hidden, int hidden_layers, DensityKi
                                        Eigen::MatrixXd::Identity(dof, dof) * 0.5});
       break;
   }
-  model.recipe_json = R"({"dataset":{"samples":2000,"validation":100,"test":100,"seed":0}})";
-  model.summary_json = R"({"epochs":0,"history":[]})";
-  return model;
+  ModelProvenance provenance;
+  provenance.method = "expost";
+  provenance.dataset = DatasetRecipe{2000, 100, 100, 0};
+  provenance.summary_json = R"({"epochs":0,"history":[]})";
+  return IkModel(robot, prior, Inn<float>(c), density, provenance);
 }
 
 }  // namespace

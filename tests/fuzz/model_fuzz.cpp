@@ -7,19 +7,21 @@
 #include <string_view>
 
 #include "innik/core/file_error.hpp"
+#include <optional>
+
 #include "innik/model/model.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view bytes(reinterpret_cast<const char*>(data), size);
-  innik::IkModel model;
+  std::optional<innik::IkModel> model;
   try {
-    model = innik::decode_model(bytes, "fuzz.innik");
+    model.emplace(innik::decode_model(bytes, "fuzz.innik"));
   } catch (const innik::FileError&) {
     return 0;
   }
-  // What loads must be usable: consistent, and writable again as a file
-  // that loads (the writer refuses models the loader would refuse).
-  model.validate();
-  innik::decode_model(innik::encode_model(model), "fuzz-reencoded.innik");
+  // What loads must be usable (an IkModel is consistent by construction)
+  // and writable again as a file that loads (the writer refuses models the
+  // loader would refuse).
+  innik::decode_model(innik::encode_model(*model), "fuzz-reencoded.innik");
   return 0;
 }

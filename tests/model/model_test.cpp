@@ -38,8 +38,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // INN is no identity), a prior with and without limits, and a density with
 // a non-diagonal covariance fitted to the INN's own latent codes.
 IkModel make_model(int dof, DensityKind kind, bool limits = false, std::uint64_t seed = 1) {
-  IkModel model;
-  model.robot = std::make_shared<PlanarChain>(paper_arm(dof));
+  auto robot = std::make_shared<PlanarChain>(paper_arm(dof));
+  JointPrior prior = JointPrior::paper(dof);
   if (limits) {
     Eigen::VectorXd lower = Eigen::VectorXd::Constant(dof, -1.5);
     Eigen::VectorXd upper = Eigen::VectorXd::Constant(dof, 2.0);
@@ -47,10 +47,8 @@ IkModel make_model(int dof, DensityKind kind, bool limits = false, std::uint64_t
     upper[1] = kInf;
     lower[dof - 1] = -kInf;
     upper[dof - 1] = kInf;
-    model.prior = JointPrior(Eigen::VectorXd::Constant(dof, 0.1),
-                             Eigen::VectorXd::Constant(dof, 0.7), lower, upper);
-  } else {
-    model.prior = JointPrior::paper(dof);
+    prior = JointPrior(Eigen::VectorXd::Constant(dof, 0.1), Eigen::VectorXd::Constant(dof, 0.7),
+                       lower, upper);
   }
   InnConfig config;
   config.dim = dof;
@@ -58,46 +56,57 @@ IkModel make_model(int dof, DensityKind kind, bool limits = false, std::uint64_t
   config.hidden = 16;
   config.clamp = 1.7;
   config.seed = seed;
-  model.inn = Inn<float>(config);
+  Inn<float> inn(config);
   Rng rng(seed + 1000);
-  for (float& p : model.inn.params()) {
+  for (float& p : inn.params()) {
     p = static_cast<float>(0.3 * rng.normal());
     if (p == 0.0f) p = 0.125f;
   }
 
-  const int m = model.robot->pose_dim(), d = dof - m;
+  const int m = robot->pose_dim(), d = dof - m;
+  std::shared_ptr<const LatentDensity> density;
   switch (kind) {
     case DensityKind::kStandardNormal:
-      model.density = std::make_unique<StandardNormal>(d);
+      density = std::make_unique<StandardNormal>(d);
       break;
     case DensityKind::kGaussian:
     case DensityKind::kConditionalGaussian:
     case DensityKind::kGaussianMixture:
     case DensityKind::kConditionalGaussianMixture: {
       RowMatrixXd theta(64, dof);
-      for (int i = 0; i < theta.rows(); ++i) model.prior.sample(rng, theta.row(i).data());
+      for (int i = 0; i < theta.rows(); ++i) prior.sample(rng, theta.row(i).data());
       RowMat<float> out(theta.rows(), dof);
       Inn<float>::Workspace ws;
-      model.inn.forward(theta.cast<float>(), out, ws);
+      inn.forward(theta.cast<float>(), out, ws);
       const RowMatrixXd z = out.rightCols(d).cast<double>();
       if (kind == DensityKind::kGaussian) {
-        model.density = std::make_unique<Gaussian>(Gaussian::fit(z));
+        density = std::make_unique<Gaussian>(Gaussian::fit(z));
       } else if (kind == DensityKind::kGaussianMixture) {
-        model.density = std::make_unique<GaussianMixture>(GaussianMixture::fit(z, 3));
+        density = std::make_unique<GaussianMixture>(GaussianMixture::fit(z, 3));
       } else if (kind == DensityKind::kConditionalGaussianMixture) {
-        model.density = std::make_unique<ConditionalGaussianMixture>(
-            ConditionalGaussianMixture::fit(model.robot->forward_batch(theta), z, 2));
+        density = std::make_unique<ConditionalGaussianMixture>(
+            ConditionalGaussianMixture::fit(robot->forward_batch(theta), z, 2));
       } else {
-        model.density = std::make_unique<ConditionalGaussian>(
-            ConditionalGaussian::fit(model.robot->forward_batch(theta), z));
+        density = std::make_unique<ConditionalGaussian>(
+            ConditionalGaussian::fit(robot->forward_batch(theta), z));
       }
       break;
     }
   }
-  model.method = "expost";
-  model.recipe_json = R"({"epochs": 3, "lr": 0.001, "dataset": {"n": 1000}})";
-  model.summary_json = R"({"history": [{"epoch": 1, "loss": 0.5}]})";
-  return model;
+  ModelProvenance provenance;
+  provenance.method = "expost";
+  provenance.dataset = DatasetRecipe{1000, 100, 100, 3};
+  provenance.recipe_json = R"({"epochs": 3, "lr": 0.001})";
+  provenance.summary_json = R"({"history": [{"epoch": 1, "loss": 0.5}]})";
+  return IkModel(robot, prior, inn, density, provenance);
+}
+
+// The same model with another network (same dof) and, optionally, method.
+IkModel with_inn(const IkModel& model, Inn<float> inn, const std::string& method = "") {
+  ModelProvenance provenance = model.provenance();
+  if (!method.empty()) provenance.method = method;
+  return IkModel(model.shared_robot(), model.prior(), std::move(inn),
+                 std::shared_ptr<const LatentDensity>(model.density().clone()), provenance);
 }
 
 // Bit-for-bit equality of two float arrays (NaN-safe, -0 != +0).
@@ -145,33 +154,33 @@ void expect_same_density(const LatentDensity& a, const LatentDensity& b) {
 }
 
 void expect_same_model(const IkModel& a, const IkModel& b) {
-  ASSERT_TRUE(a.robot && b.robot);
-  EXPECT_EQ(a.robot->id(), b.robot->id());
+  EXPECT_EQ(a.robot().id(), b.robot().id());
   EXPECT_EQ(a.dof(), b.dof());
   EXPECT_EQ(a.pose_dim(), b.pose_dim());
 
-  const InnConfig& ca = a.inn.config();
-  const InnConfig& cb = b.inn.config();
+  const InnConfig& ca = a.inn().config();
+  const InnConfig& cb = b.inn().config();
   EXPECT_EQ(ca.dim, cb.dim);
   EXPECT_EQ(ca.blocks, cb.blocks);
   EXPECT_EQ(ca.hidden, cb.hidden);
   EXPECT_EQ(ca.hidden_layers, cb.hidden_layers);
   EXPECT_EQ(ca.clamp, cb.clamp);
   EXPECT_EQ(ca.seed, cb.seed);
-  EXPECT_TRUE(same_bits(a.inn.params(), b.inn.params()));
-  EXPECT_EQ(a.inn.permutations(), b.inn.permutations());
+  EXPECT_TRUE(same_bits(a.inn().params(), b.inn().params()));
+  EXPECT_EQ(a.inn().permutations(), b.inn().permutations());
 
-  EXPECT_EQ(a.prior.mean(), b.prior.mean());
-  EXPECT_EQ(a.prior.std(), b.prior.std());
-  EXPECT_EQ(a.prior.lower(), b.prior.lower());
-  EXPECT_EQ(a.prior.upper(), b.prior.upper());
-  EXPECT_EQ(a.prior.has_limits(), b.prior.has_limits());
+  EXPECT_EQ(a.prior().mean(), b.prior().mean());
+  EXPECT_EQ(a.prior().std(), b.prior().std());
+  EXPECT_EQ(a.prior().lower(), b.prior().lower());
+  EXPECT_EQ(a.prior().upper(), b.prior().upper());
+  EXPECT_EQ(a.prior().has_limits(), b.prior().has_limits());
 
-  ASSERT_TRUE(a.density && b.density);
-  expect_same_density(*a.density, *b.density);
-  EXPECT_EQ(a.method, b.method);
-  EXPECT_EQ(a.recipe_json, b.recipe_json);
-  EXPECT_EQ(a.summary_json, b.summary_json);
+  expect_same_density(a.density(), b.density());
+  EXPECT_EQ(a.method(), b.method());
+  EXPECT_EQ(nlohmann::json::parse(a.provenance().recipe_json).value("epochs", -1),
+            nlohmann::json::parse(b.provenance().recipe_json).value("epochs", -1));
+  EXPECT_EQ(a.provenance().dataset.has_value(), b.provenance().dataset.has_value());
+  EXPECT_EQ(a.provenance().summary_json, b.provenance().summary_json);
 
   // The networks compute the same functions in both directions.
   Rng rng(99);
@@ -182,10 +191,10 @@ void expect_same_model(const IkModel& a, const IkModel& b) {
   }
   RowMat<float> fa(23, n), fb(23, n), ia(23, n), ib(23, n);
   Inn<float>::Workspace wa, wb;
-  a.inn.forward(in, fa, wa);
-  b.inn.forward(in, fb, wb);
-  a.inn.inverse(in, ia, wa);
-  b.inn.inverse(in, ib, wb);
+  a.inn().forward(in, fa, wa);
+  b.inn().forward(in, fb, wb);
+  a.inn().inverse(in, ia, wa);
+  b.inn().inverse(in, ib, wb);
   EXPECT_EQ(fa, fb);
   EXPECT_EQ(ia, ib);
   EXPECT_GT((fa - in).cwiseAbs().maxCoeff(), 1e-3f) << "the INN is the identity";
@@ -235,12 +244,12 @@ TEST(ModelFile, SaveLoadRoundTripIsExact) {
 
 TEST(ModelFile, RoundTripWithJointLimits) {
   const IkModel model = make_model(4, DensityKind::kGaussian, /*limits=*/true);
-  ASSERT_TRUE(model.prior.has_limits());
+  ASSERT_TRUE(model.prior().has_limits());
   const IkModel loaded = round_trip(model);
   expect_same_model(model, loaded);
-  EXPECT_EQ(loaded.prior.lower()[0], -kInf);
-  EXPECT_EQ(loaded.prior.upper()[1], kInf);
-  EXPECT_EQ(loaded.prior.lower()[1], -1.5);
+  EXPECT_EQ(loaded.prior().lower()[0], -kInf);
+  EXPECT_EQ(loaded.prior().upper()[1], kInf);
+  EXPECT_EQ(loaded.prior().lower()[1], -1.5);
 }
 
 TEST(ModelFile, RoundTripOfEveryDensityKind) {
@@ -266,17 +275,17 @@ TEST(ModelFile, MixtureRoundTripSamplesBitExactly) {
     EXPECT_EQ(file.metadata.at("density"), density_kind_name(kind));
     EXPECT_EQ(file.tensors.at("density.weights").shape[0],
               kind == DensityKind::kGaussianMixture ? 3 : 2);
-    const Eigen::VectorXd pose = model.density->conditional()
+    const Eigen::VectorXd pose = model.density().conditional()
                                      ? Eigen::VectorXd(Eigen::Vector2d(0.9, -0.4))
                                      : Eigen::VectorXd();
     Rng ra(11), rb(11);
-    const RowMatrixXd a = model.density->sample(ra, 500, pose);
-    const RowMatrixXd b = loaded.density->sample(rb, 500, pose);
+    const RowMatrixXd a = model.density().sample(ra, 500, pose);
+    const RowMatrixXd b = loaded.density().sample(rb, 500, pose);
     ASSERT_EQ(a.rows(), 500);
     EXPECT_EQ(std::memcmp(a.data(), b.data(), sizeof(double) * a.size()), 0);
     for (int i = 0; i < 5; ++i) {
-      EXPECT_EQ(model.density->log_prob(a.row(i).data(), pose.data()),
-                loaded.density->log_prob(a.row(i).data(), pose.data()));
+      EXPECT_EQ(model.density().log_prob(a.row(i).data(), pose.data()),
+                loaded.density().log_prob(a.row(i).data(), pose.data()));
     }
   }
 }
@@ -292,20 +301,20 @@ TEST(ModelFile, RoundTripOddDimension) {
 }
 
 TEST(ModelFile, RoundTripOtherInnShapes) {
-  IkModel model = make_model(6, DensityKind::kGaussian);
-  InnConfig config = model.inn.config();
+  const IkModel base = make_model(6, DensityKind::kGaussian);
+  InnConfig config = base.inn().config();
   config.blocks = 1;  // no permutations at all
   config.hidden_layers = 0;
   config.seed = std::numeric_limits<std::uint64_t>::max();
-  model.inn = Inn<float>(config);
+  Inn<float> inn(config);
   Rng rng(5);
-  for (float& p : model.inn.params()) p = static_cast<float>(rng.normal());
-  model.inn.params()[0] = -0.0f;  // sign of zero kept
-  model.inn.params()[1] = std::numeric_limits<float>::denorm_min();
-  model.method = "bidirectional";
+  for (float& p : inn.params()) p = static_cast<float>(rng.normal());
+  inn.params()[0] = -0.0f;  // sign of zero kept
+  inn.params()[1] = std::numeric_limits<float>::denorm_min();
+  const IkModel model = with_inn(base, inn, "bidirectional");
   const IkModel loaded = round_trip(model);
   expect_same_model(model, loaded);
-  EXPECT_TRUE(std::signbit(loaded.inn.params()[0]));
+  EXPECT_TRUE(std::signbit(loaded.inn().params()[0]));
 }
 
 TEST(ModelFile, EncodingIsDeterministic) {
@@ -323,13 +332,17 @@ TEST(ModelFile, LayoutAndMetadata) {
   const auto& meta = file.metadata;
   EXPECT_EQ(meta.at("format"), "innik-model");
   EXPECT_EQ(meta.at("format_version"), "1");
-  EXPECT_EQ(meta.at("robot"), model.robot->id());
+  EXPECT_EQ(meta.at("robot"), model.robot().id());
   EXPECT_EQ(meta.at("dof"), "4");
   EXPECT_EQ(meta.at("pose_dim"), "2");
   EXPECT_EQ(meta.at("density"), "gaussian");
   EXPECT_EQ(meta.at("method"), "expost");
-  EXPECT_EQ(meta.at("recipe"), model.recipe_json);
-  EXPECT_EQ(meta.at("summary"), model.summary_json);
+  // The recipe as written, with the typed dataset recipe as its "dataset".
+  const nlohmann::json recipe = nlohmann::json::parse(meta.at("recipe"));
+  EXPECT_EQ(recipe.at("epochs"), 3);
+  EXPECT_EQ(recipe.at("dataset").at("samples"), 1000);
+  EXPECT_EQ(recipe.at("dataset").at("seed"), 3);
+  EXPECT_EQ(meta.at("summary"), model.provenance().summary_json);
   EXPECT_EQ(meta.at("innik_version"), version());
   const nlohmann::json inn = nlohmann::json::parse(meta.at("inn"));
   EXPECT_EQ(inn.at("dim"), 4);
@@ -343,19 +356,19 @@ TEST(ModelFile, LayoutAndMetadata) {
   // density tensors.
   EXPECT_EQ(file.tensors.size(), 3u * 2 * 3 * 2 + 2 + 4 + 2);
   // net1 maps v1 (2) to [s1, t1] (4); weights are [in, out], row-major.
-  const DenseLayout& first = model.inn.layout()[1].net1.layers()[0];
+  const DenseLayout& first = model.inn().layout()[1].net1.layers()[0];
   const auto w = detail::read_f32(file, "block1.net1.layer0.weight", {2, 16}, kPath);
   for (int i = 0; i < 2 * 16; ++i) {
-    EXPECT_EQ(w[i], model.inn.params()[first.w_offset + i]);
+    EXPECT_EQ(w[i], model.inn().params()[first.w_offset + i]);
   }
   EXPECT_EQ(file.tensors.at("block2.net2.layer2.weight").shape, (std::vector<std::int64_t>{16, 4}));
   EXPECT_EQ(file.tensors.at("block0.net1.layer1.bias").shape, (std::vector<std::int64_t>{16}));
   const auto perm = detail::read_i64(file, "perm1", {4}, kPath);
-  EXPECT_EQ(std::vector<int>(perm.begin(), perm.end()), model.inn.permutations()[1]);
+  EXPECT_EQ(std::vector<int>(perm.begin(), perm.end()), model.inn().permutations()[1]);
   EXPECT_EQ(file.tensors.count("perm2"), 0u);
   EXPECT_EQ(file.tensors.at("prior.upper").dtype, DType::F64);
   const auto cov = detail::read_f64(file, "density.covariance", {2, 2}, kPath);
-  const auto& gaussian = dynamic_cast<const Gaussian&>(*model.density);
+  const auto& gaussian = dynamic_cast<const Gaussian&>(model.density());
   EXPECT_EQ(cov[1], gaussian.covariance()(0, 1));
   EXPECT_NE(cov[1], 0.0) << "the test covariance should be non-diagonal";
 }
@@ -371,85 +384,99 @@ TEST(ModelFile, SaveReplacesAnExistingFile) {
 
 // ----------------------------------------------------------- copy, validate
 
-TEST(IkModel, CopyIsDeep) {
+// Immutable: no setters and no assignment, so a solver holding a model (or
+// any other holder) never sees it change; copies share the immutable robot
+// and density.
+static_assert(!std::is_copy_assignable_v<IkModel>);
+static_assert(!std::is_move_assignable_v<IkModel>);
+static_assert(std::is_copy_constructible_v<IkModel>);
+
+TEST(IkModel, CopiesShareTheImmutableParts) {
   const IkModel model = make_model(4, DensityKind::kConditionalGaussian);
-  IkModel copy(model);
+  const IkModel copy(model);
   expect_same_model(model, copy);
-  EXPECT_NE(copy.density.get(), model.density.get());
-  copy.inn.params()[0] += 1.0f;
-  EXPECT_NE(copy.inn.params()[0], model.inn.params()[0]);
-
-  IkModel assigned = make_model(5, DensityKind::kStandardNormal);
-  assigned = model;
-  expect_same_model(model, assigned);
-  EXPECT_NE(assigned.density.get(), model.density.get());
-  const IkModel& self = assigned;
-  assigned = self;  // self-assignment keeps the model intact
-  expect_same_model(model, assigned);
-
-  IkModel empty;
-  empty.density.reset();
-  IkModel empty_copy(empty);
-  EXPECT_EQ(empty_copy.density, nullptr);
+  EXPECT_EQ(&copy.density(), &model.density());
+  EXPECT_EQ(&copy.robot(), &model.robot());
+  EXPECT_TRUE(same_bits(copy.inn().params(), model.inn().params()));
 }
 
 using innik::testing::expect_invalid;
 
-TEST(IkModel, ValidateNamesTheInconsistency) {
+TEST(IkModel, ConstructorNamesTheInconsistency) {
   const IkModel good = make_model(4, DensityKind::kGaussian);
-  EXPECT_NO_THROW(good.validate());
-
-  IkModel m = good;
-  m.robot.reset();
-  expect_invalid([&] { m.validate(); }, "robot");
-
-  m = good;
-  m.density.reset();
-  expect_invalid([&] { m.validate(); }, "density");
-
-  m = good;
-  m.robot = std::make_shared<PlanarChain>(paper_arm(5));
-  expect_invalid([&] { m.validate(); }, "inn: dim 4");
-
-  m = good;
-  m.prior = JointPrior::paper(3);
-  expect_invalid([&] { m.validate(); }, "prior");
-
-  m = good;
-  m.density = std::make_unique<StandardNormal>(3);
-  expect_invalid([&] { m.validate(); }, "density: dim 3");
-
-  m = good;  // latent size right, pose size wrong
-  m.density = std::make_unique<ConditionalGaussian>(3, Eigen::VectorXd::Zero(5),
-                                                    Eigen::MatrixXd::Identity(5, 5));
-  expect_invalid([&] { m.validate(); }, "pose_dim");
-
-  m = good;
-  m.robot = std::make_shared<PlanarChain>(std::vector<double>{1.0, 1.0});
-  m.inn = Inn<float>(InnConfig{2, 1, 4, 1, 2.0, 0});
-  m.prior = JointPrior::paper(2);
-  expect_invalid([&] { m.validate(); }, "latent");
+  const auto density = [&] { return std::shared_ptr<const LatentDensity>(good.density().clone()); };
+  const ModelProvenance& provenance = good.provenance();
+  expect_invalid([&] { IkModel(nullptr, good.prior(), good.inn(), density(), provenance); },
+                 "robot");
+  expect_invalid([&] { IkModel(good.shared_robot(), good.prior(), good.inn(), nullptr, provenance); },
+                 "density");
+  expect_invalid(
+      [&] {
+        IkModel(std::make_shared<PlanarChain>(paper_arm(5)), JointPrior::paper(5), good.inn(),
+                density(), provenance);
+      },
+      "inn: dim 4");
+  expect_invalid(
+      [&] { IkModel(good.shared_robot(), JointPrior::paper(3), good.inn(), density(), provenance); },
+      "prior");
+  expect_invalid(
+      [&] {
+        IkModel(good.shared_robot(), good.prior(), good.inn(),
+                std::make_shared<StandardNormal>(3), provenance);
+      },
+      "density: dim 3");
+  expect_invalid(  // latent size right, pose size wrong
+      [&] {
+        IkModel(good.shared_robot(), good.prior(), good.inn(),
+                std::make_shared<ConditionalGaussian>(3, Eigen::VectorXd::Zero(5),
+                                                      Eigen::MatrixXd::Identity(5, 5)),
+                provenance);
+      },
+      "pose_dim");
+  expect_invalid(
+      [&] {
+        IkModel(std::make_shared<PlanarChain>(std::vector<double>{1.0, 1.0}),
+                JointPrior::paper(2), Inn<float>(InnConfig{2, 1, 4, 1, 2.0, 0}),
+                std::make_shared<StandardNormal>(1), provenance);
+      },
+      "latent");
+  ModelProvenance bad = provenance;
+  bad.recipe_json = "{not json";
+  expect_invalid(
+      [&] { IkModel(good.shared_robot(), good.prior(), good.inn(), density(), bad); },
+      "recipe_json");
+  bad = provenance;
+  bad.summary_json = "";
+  expect_invalid(
+      [&] { IkModel(good.shared_robot(), good.prior(), good.inn(), density(), bad); },
+      "summary_json");
 }
 
 TEST(IkModel, SaveRefusesModelsItCouldNotLoad) {
   const IkModel good = make_model(4, DensityKind::kGaussian);
-  IkModel m = good;
-  m.density.reset();
-  expect_invalid([&] { encode_model(m); }, "density");
-  expect_invalid([&] { save_model(temp_path("never.innik"), m); }, "density");
+  Inn<float> nan_inn = good.inn();
+  nan_inn.params()[3] = std::numeric_limits<float>::quiet_NaN();
+  const IkModel m = with_inn(good, nan_inn);
+  expect_invalid([&] { encode_model(m); }, "parameter 3");
+  expect_invalid([&] { save_model(temp_path("never.innik"), m); }, "parameter 3");
   std::ifstream never(temp_path("never.innik"));
   EXPECT_FALSE(never.good()) << "nothing written for an invalid model";
+}
 
-  m = good;
-  m.inn.params()[3] = std::numeric_limits<float>::quiet_NaN();
-  expect_invalid([&] { encode_model(m); }, "parameter 3");
-
-  m = good;
-  m.recipe_json = "{not json";
-  expect_invalid([&] { encode_model(m); }, "recipe_json");
-  m = good;
-  m.summary_json = "";
-  expect_invalid([&] { encode_model(m); }, "summary_json");
+TEST(IkModel, TheDatasetRecipeIsTypedAndRoundTrips) {
+  const IkModel model = make_model(4, DensityKind::kGaussian);
+  const IkModel loaded = decode_model(encode_model(model), kPath);
+  ASSERT_TRUE(loaded.provenance().dataset.has_value());
+  EXPECT_EQ(loaded.provenance().dataset->samples, 1000);
+  EXPECT_EQ(loaded.provenance().dataset->validation, 100);
+  EXPECT_EQ(loaded.provenance().dataset->test, 100);
+  EXPECT_EQ(loaded.provenance().dataset->seed, 3u);
+  // A model trained on data innik did not generate has none, and says so.
+  ModelProvenance none = model.provenance();
+  none.dataset.reset();
+  const IkModel custom = model.with_density(
+      std::shared_ptr<const LatentDensity>(model.density().clone()), none);
+  EXPECT_FALSE(decode_model(encode_model(custom), kPath).provenance().dataset.has_value());
 }
 
 TEST(ModelFile, SaveToUnwritablePathIsFileError) {
@@ -700,15 +727,15 @@ TEST(ModelFile, RefusesBadMixtures) {
 
 // A model small enough that sweeping every byte stays fast.
 IkModel small_model() {
-  IkModel model = make_model(4, DensityKind::kGaussian, /*limits=*/true);
-  InnConfig config = model.inn.config();
+  const IkModel model = make_model(4, DensityKind::kGaussian, /*limits=*/true);
+  InnConfig config = model.inn().config();
   config.blocks = 2;
   config.hidden = 3;
   config.hidden_layers = 1;
-  model.inn = Inn<float>(config);
+  Inn<float> inn(config);
   Rng rng(11);
-  for (float& p : model.inn.params()) p = static_cast<float>(0.5 * rng.normal());
-  return model;
+  for (float& p : inn.params()) p = static_cast<float>(0.5 * rng.normal());
+  return with_inn(model, inn);
 }
 
 TEST(ModelFile, EveryTruncationIsRefused) {
@@ -738,9 +765,8 @@ TEST(ModelFile, EverySingleBitFlipLoadsOrIsRefused) {
       std::string flipped = bytes;
       flipped[i] = static_cast<char>(flipped[i] ^ (1 << bit));
       try {
+        // What loads is consistent by construction, and must save again.
         const IkModel model = decode_model(flipped, kPath);
-        model.validate();
-        // What loads must save again.
         decode_model(encode_model(model), kPath);
         ++loaded;
       } catch (const FileError&) {

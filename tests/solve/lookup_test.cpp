@@ -158,7 +158,7 @@ TEST(LookupSolver, BadInputsThrowNamingTheArgument) {
   expect_invalid([&] { solver.solve(pose, 0); }, "k");
   expect_invalid([&] { solver.solve(pose, -3); }, "k");
   expect_invalid([&] { solver.solve(pose, static_cast<int>(data.train.size()) + 1); }, "k");
-  expect_invalid([&] { solver.solve(pose, LookupOptions::kMaxSolutions + 1); }, "k");
+  expect_invalid([&] { solver.solve(pose, kMaxSolutions + 1); }, "k");
   // Construction.
   expect_invalid([&] { LookupSolver s(nullptr, JointPrior::paper(4), data.train); }, "robot");
   expect_invalid([&] { LookupSolver s(robot, JointPrior::paper(5), data.train); }, "prior");

@@ -368,7 +368,7 @@ TEST(Newton, BadKThrowsNamingK) {
   const NewtonRaphsonSolver solver(robot, JointPrior::paper(4));
   Eigen::VectorXd pose(2);
   pose << 1.0, 1.0;
-  for (int k : {0, -1, NewtonRaphsonSolver::kMaxSolutions + 1}) {
+  for (int k : {0, -1, kMaxSolutions + 1}) {
     expect_invalid_argument([&] { solver.solve(pose, k); }, "k:");
   }
   EXPECT_EQ(solver.solve(pose, 1).size(), 1);

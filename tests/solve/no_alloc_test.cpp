@@ -108,7 +108,7 @@ TEST(NoAlloc, WarmSolveAllocatesNothing) {
     SCOPED_TRACE("dof " + std::to_string(dof));
     auto model = std::make_shared<IkModel>(load_model(
         std::string(INNIK_SOURCE_DIR) + "/models/planar" + std::to_string(dof) + "-expost.innik"));
-    ASSERT_FALSE(model->density->conditional());
+    ASSERT_FALSE(model->density().conditional());
     for (bool refine : {true, false}) {
       SolveOptions o;
       o.refine_seeds = refine;

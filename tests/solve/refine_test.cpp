@@ -86,7 +86,7 @@ TEST_P(RefineTest, ConvergesOnReachablePoses) {
   for (const Case& c : make_cases(arm, prior, 1000, 100 + dof())) {
     std::vector<double> out(dof());
     const RefineSummary s = refine(arm, nullptr, c.pose, c.seed.data(), out.data(), options);
-    EXPECT_EQ(s.backend, refine_backend_name(backend()));
+    EXPECT_EQ(s.backend, backend());
     EXPECT_NEAR(s.initial_error, fk_error(arm, c.seed, c.pose), 1e-15);
     EXPECT_GE(s.iterations, 0);
     EXPECT_LE(s.iterations, options.max_iterations);
@@ -249,6 +249,8 @@ TEST_P(RefineTest, BoundaryTargetsFromSingularSeeds) {
     ASSERT_TRUE(all_finite(out)) << s.brief_report();
     EXPECT_LE(s.final_error, s.initial_error);
     EXPECT_LT(s.final_error, 1e-4) << s.brief_report();
+    // The target is reachable (exactly at full reach): reached means converged.
+    EXPECT_TRUE(s.converged) << s.brief_report();
   }
   RefineSummary s =
       refine(arm, nullptr, beyond, straight_up.data(), out.data(), with_backend(backend()));
@@ -283,7 +285,7 @@ TEST_P(RefineTest, LimitsAreRespected) {
   for (const Case& c : cases) {
     std::vector<double> out(n);
     const RefineSummary s = refine(arm, &limits, c.pose, c.seed.data(), out.data(), options);
-    EXPECT_EQ(s.backend, "ceres");
+    EXPECT_EQ(s.backend, RefineBackend::kCeresSolve);
     ASSERT_TRUE(all_finite(out));
     for (int j = 0; j < n; ++j) {
       EXPECT_GE(out[j], -0.6);
@@ -348,7 +350,7 @@ TEST(RefineLimits, IgnoredLimitsAreOnlyReported) {
   for (const Case& c : make_cases(arm, limits, 200, 8, 0.6)) {
     std::vector<double> out(4);
     const RefineSummary s = refine(arm, &limits, c.pose, c.seed.data(), out.data(), options);
-    EXPECT_EQ(s.backend, "tiny");
+    EXPECT_EQ(s.backend, RefineBackend::kTinySolver);
     EXPECT_EQ(s.within_limits, limits.within_limits(out.data()));
     saw_outside = saw_outside || !s.within_limits;
     if (s.converged) {

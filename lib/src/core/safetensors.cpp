@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/atomic_file.hpp"
+#include "core/json_text.hpp"
 #include "innik/core/file_error.hpp"
 
 // Tensor bytes are stored little-endian and copied with memcpy, so a
@@ -33,21 +34,6 @@ constexpr std::size_t kMaxJsonDepth = 64;
 constexpr std::uint64_t kInt64Max =
     static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max());
 constexpr const char* kMetadataKey = "__metadata__";
-
-// JSON-quotes `text` for messages; replaces invalid UTF-8 instead of
-// throwing, since names passed by callers are unchecked.
-std::string quote(const std::string& text) {
-  return json(text).dump(-1, ' ', false, json::error_handler_t::replace);
-}
-
-std::string shape_text(const std::vector<std::int64_t>& shape) {
-  std::string out = "[";
-  for (std::size_t i = 0; i < shape.size(); ++i) {
-    if (i > 0) out += ", ";
-    out += shape[i] == -1 ? std::string("any") : std::to_string(shape[i]);
-  }
-  return out + "]";
-}
 
 // Element count of `shape` in 64-bit overflow-safe arithmetic; false for a
 // negative dimension or overflow.
@@ -93,49 +79,6 @@ bool as_offset(const json& value, std::uint64_t* out) {
   }
   return false;
 }
-
-// First pass over the header: checks the syntax and the nesting depth
-// before any DOM is built, and keeps the error position for the message.
-class HeaderChecker : public nlohmann::json_sax<json> {
- public:
-  bool null() override { return true; }
-  bool boolean(bool) override { return true; }
-  bool number_integer(number_integer_t) override { return true; }
-  bool number_unsigned(number_unsigned_t) override { return true; }
-  bool number_float(number_float_t, const string_t&) override { return true; }
-  bool string(string_t&) override { return true; }
-  bool binary(binary_t&) override { return true; }
-  bool start_object(std::size_t) override { return enter(); }
-  bool key(string_t&) override { return true; }
-  bool end_object() override { return leave(); }
-  bool start_array(std::size_t) override { return enter(); }
-  bool end_array() override { return leave(); }
-  bool parse_error(std::size_t position, const std::string&,
-                   const nlohmann::detail::exception&) override {
-    problem_ =
-        "header is not valid JSON (syntax error at header byte " + std::to_string(position) + ")";
-    return false;
-  }
-
-  const std::string& problem() const { return problem_; }
-
- private:
-  bool enter() {
-    if (++depth_ > kMaxJsonDepth) {
-      problem_ =
-          "header JSON is nested more than " + std::to_string(kMaxJsonDepth) + " levels deep";
-      return false;
-    }
-    return true;
-  }
-  bool leave() {
-    --depth_;
-    return true;
-  }
-
-  std::size_t depth_ = 0;
-  std::string problem_;
-};
 
 // One validated header entry, before its bytes are copied.
 struct Entry {
@@ -264,7 +207,7 @@ Tensor make_typed(const T* data, std::vector<std::int64_t> shape, DType dtype) {
 }
 
 template <typename T>
-std::vector<T> read_typed(const TensorFile& file, const std::string& name,
+std::vector<T> read_typed(bool allow_infinity, const TensorFile& file, const std::string& name,
                           const std::vector<std::int64_t>& expected_shape, const std::string& path,
                           DType want) {
   const std::string what = "tensor " + quote(name);
@@ -293,7 +236,7 @@ std::vector<T> read_typed(const TensorFile& file, const std::string& name,
   if (!values.empty()) std::memcpy(values.data(), tensor.bytes.data(), tensor.bytes.size());
   if constexpr (std::is_floating_point_v<T>) {
     for (std::size_t i = 0; i < values.size(); ++i) {
-      if (!std::isfinite(values[i])) {
+      if (std::isnan(values[i]) || (!allow_infinity && std::isinf(values[i]))) {
         throw FileError(path, what + " holds a non-finite value (" +
                                   (std::isnan(values[i]) ? "NaN" : "infinity") +
                                   ") at flat index " + std::to_string(i));
@@ -433,10 +376,9 @@ TensorFile decode_safetensors(std::string_view bytes, const std::string& path) {
   }
 
   try {
-    HeaderChecker checker;
-    if (!json::sax_parse(header.begin(), header.end(), &checker)) {
-      throw FileError(path, checker.problem());
-    }
+    // Syntax and nesting depth first, before any DOM is built.
+    const std::string problem = json_problem(header, kMaxJsonDepth);
+    if (!problem.empty()) throw FileError(path, "header is not valid JSON (" + problem + ")");
     const json root = json::parse(header.begin(), header.end(), nullptr, false);
     if (!root.is_object()) throw FileError(path, "header is not a JSON object");
 
@@ -478,25 +420,31 @@ TensorFile load_safetensors(const std::string& path) {
 std::vector<float> read_f32(const TensorFile& file, const std::string& name,
                             const std::vector<std::int64_t>& expected_shape,
                             const std::string& path) {
-  return read_typed<float>(file, name, expected_shape, path, DType::F32);
+  return read_typed<float>(false, file, name, expected_shape, path, DType::F32);
 }
 
 std::vector<double> read_f64(const TensorFile& file, const std::string& name,
                              const std::vector<std::int64_t>& expected_shape,
                              const std::string& path) {
-  return read_typed<double>(file, name, expected_shape, path, DType::F64);
+  return read_typed<double>(false, file, name, expected_shape, path, DType::F64);
+}
+
+std::vector<double> read_f64_limits(const TensorFile& file, const std::string& name,
+                                    const std::vector<std::int64_t>& expected_shape,
+                                    const std::string& path) {
+  return read_typed<double>(true, file, name, expected_shape, path, DType::F64);
 }
 
 std::vector<std::int64_t> read_i64(const TensorFile& file, const std::string& name,
                                    const std::vector<std::int64_t>& expected_shape,
                                    const std::string& path) {
-  return read_typed<std::int64_t>(file, name, expected_shape, path, DType::I64);
+  return read_typed<std::int64_t>(false, file, name, expected_shape, path, DType::I64);
 }
 
 std::vector<std::int32_t> read_i32(const TensorFile& file, const std::string& name,
                                    const std::vector<std::int64_t>& expected_shape,
                                    const std::string& path) {
-  return read_typed<std::int32_t>(file, name, expected_shape, path, DType::I32);
+  return read_typed<std::int32_t>(false, file, name, expected_shape, path, DType::I32);
 }
 
 }  // namespace innik::detail

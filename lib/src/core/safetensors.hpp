@@ -69,6 +69,10 @@ std::vector<float> read_f32(const TensorFile& file, const std::string& name,
 std::vector<double> read_f64(const TensorFile& file, const std::string& name,
                              const std::vector<std::int64_t>& expected_shape,
                              const std::string& path);
+// read_f64 for joint limits: ±infinity (no limit) allowed, NaN refused.
+std::vector<double> read_f64_limits(const TensorFile& file, const std::string& name,
+                                    const std::vector<std::int64_t>& expected_shape,
+                                    const std::string& path);
 std::vector<std::int64_t> read_i64(const TensorFile& file, const std::string& name,
                                    const std::vector<std::int64_t>& expected_shape,
                                    const std::string& path);

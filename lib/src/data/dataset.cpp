@@ -1,5 +1,8 @@
 #include "innik/data/dataset.hpp"
 
+#include "innik/core/parallel.hpp"
+#include "innik/core/random_streams.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -9,6 +12,9 @@
 #include <vector>
 
 #include "core/atomic_file.hpp"
+#include "core/json_text.hpp"
+#include "core/safetensors.hpp"
+#include "data/cache_checksum.hpp"
 #include "innik/core/file_error.hpp"
 
 namespace innik {
@@ -17,72 +23,40 @@ namespace {
 // Samples per random stream. Fixed forever: changing it changes every
 // dataset a seed gives.
 constexpr std::int64_t kChunk = 4096;
-constexpr char kMagic[8] = {'I', 'N', 'N', 'I', 'K', 'D', 'A', 'T'};
-constexpr std::uint32_t kFormatVersion = 1;
+// The cache is a safetensors file (core/safetensors.hpp, the codec of the
+// model files): six F64 tensors (the splits), the prior, and metadata with
+// a checksum of the tensors (cache_checksum.hpp).
+constexpr const char* kFormatName = "innik-dataset";
+constexpr const char* kFormatVersion = "2";
+const char* const kSplitNames[3] = {"train", "validation", "test"};
 
-int resolve_threads(int threads) {
-  if (threads > 0) return threads;
-  return std::max(1u, std::thread::hardware_concurrency());
+const std::string& metadata(const detail::TensorFile& file, const char* key,
+                            const std::string& path) {
+  const auto it = file.metadata.find(key);
+  if (it == file.metadata.end()) {
+    throw FileError(path, std::string("not an innik dataset cache (no metadata \"") + key + "\")");
+  }
+  return it->second;
 }
 
-std::uint64_t fnv1a(const char* data, std::size_t n) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (std::size_t i = 0; i < n; ++i) {
-    h ^= static_cast<unsigned char>(data[i]);
-    h *= 1099511628211ULL;
-  }
-  return h;
+Eigen::VectorXd read_vector(const detail::TensorFile& file, const std::string& name, int n,
+                            const std::string& path) {
+  // The limits may be infinite (no limit); mean and std are checked finite
+  // by JointPrior.
+  const std::vector<double> v = detail::read_f64_limits(file, name, {n}, path);
+  return Eigen::Map<const Eigen::VectorXd>(v.data(), n);
 }
 
-// Little-endian writer and bounds-checked reader over a byte string.
-class Writer {
- public:
-  template <typename T>
-  void put(const T& v) {
-    out_.append(reinterpret_cast<const char*>(&v), sizeof(T));
-  }
-  void put_bytes(const void* p, std::size_t n) { out_.append(static_cast<const char*>(p), n); }
-  std::string& str() { return out_; }
-
- private:
-  std::string out_;
-};
-
-class Reader {
- public:
-  Reader(std::string_view bytes, const std::string& path) : bytes_(bytes), path_(path) {}
-  template <typename T>
-  T get(const char* what) {
-    T v;
-    get_bytes(&v, sizeof(T), what);
-    return v;
-  }
-  void get_bytes(void* p, std::size_t n, const char* what) {
-    if (n > bytes_.size() - pos_) {
-      throw FileError(path_, std::string("truncated: file ends inside the ") + what + " (" +
-                                 std::to_string(bytes_.size()) + " bytes)");
-    }
-    if (n == 0) return;  // p may be an empty matrix's null data()
-    std::memcpy(p, bytes_.data() + pos_, n);
-    pos_ += n;
-  }
-  std::size_t remaining() const { return bytes_.size() - pos_; }
-  std::size_t pos() const { return pos_; }
-
- private:
-  std::string_view bytes_;
-  const std::string& path_;
-  std::size_t pos_ = 0;
-};
-
-void put_vector(Writer& w, const Eigen::VectorXd& v) {
-  w.put_bytes(v.data(), sizeof(double) * v.size());
-}
-
-Eigen::VectorXd get_vector(Reader& r, int n, const char* what) {
-  Eigen::VectorXd v(n);
-  r.get_bytes(v.data(), sizeof(double) * n, what);
-  return v;
+RowMatrixXd read_matrix(const detail::TensorFile& file, const std::string& name, int cols,
+                        const std::string& path) {
+  const auto it = file.tensors.find(name);
+  const std::int64_t rows = it == file.tensors.end() || it->second.shape.size() != 2
+                                ? -1
+                                : it->second.shape[0];
+  const std::vector<double> v = detail::read_f64(file, name, {-1, cols}, path);
+  // generate_dataset never writes an empty split.
+  if (rows < 1) throw FileError(path, "bad cache: split " + name + " holds no samples");
+  return Eigen::Map<const RowMatrixXd>(v.data(), rows, cols);
 }
 
 bool same_prior(const JointPrior& a, const JointPrior& b) {
@@ -91,6 +65,21 @@ bool same_prior(const JointPrior& a, const JointPrior& b) {
 }
 
 }  // namespace
+
+namespace detail {
+
+std::uint64_t dataset_cache_checksum(const TensorFile& file) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (const auto& [name, tensor] : file.tensors) {
+    for (const char c : tensor.bytes) {
+      h ^= static_cast<unsigned char>(c);
+      h *= 1099511628211ULL;
+    }
+  }
+  return h;
+}
+
+}  // namespace detail
 
 bool DatasetOptions::is_valid(std::string* why) const {
   std::ostringstream msg;
@@ -131,26 +120,18 @@ DataSplits generate_dataset(const Robot& robot, const JointPrior& prior,
     splits[s]->theta.resize(starts[s + 1] - starts[s], dof);
     splits[s]->pose.resize(starts[s + 1] - starts[s], m);
   }
-  const std::int64_t chunks = (n + kChunk - 1) / kChunk;
-  const int threads =
-      static_cast<int>(std::min<std::int64_t>(resolve_threads(options.threads), chunks));
-  auto work = [&](int t) {
-    for (std::int64_t c = t; c < chunks; c += threads) {
-      Rng rng(derive_seed(options.seed, static_cast<std::uint64_t>(c)));
-      const std::int64_t end = std::min(n, (c + 1) * kChunk);
-      for (std::int64_t i = c * kChunk; i < end; ++i) {
-        const int s = (i < starts[1]) ? 0 : (i < starts[2]) ? 1 : 2;
-        const Eigen::Index row = i - starts[s];
-        double* theta = splits[s]->theta.row(row).data();
-        prior.sample(rng, theta);
-        robot.evaluate(theta, splits[s]->pose.row(row).data(), nullptr);
-      }
+  // Chunk c always draws from its own stream, whichever thread runs it.
+  parallel_for(n, options.threads, kChunk, [&](int, std::int64_t begin, std::int64_t end) {
+    Rng rng(stream_seed(options.seed, StreamDomain::kDatasetChunk,
+                        static_cast<std::uint64_t>(begin / kChunk)));
+    for (std::int64_t i = begin; i < end; ++i) {
+      const int s = (i < starts[1]) ? 0 : (i < starts[2]) ? 1 : 2;
+      const Eigen::Index row = i - starts[s];
+      double* theta = splits[s]->theta.row(row).data();
+      prior.sample(rng, theta);
+      robot.evaluate(theta, splits[s]->pose.row(row).data(), nullptr);
     }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
-  work(0);
-  for (auto& th : pool) th.join();
+  });
 
   out.robot_id = robot.id();
   out.prior = prior;
@@ -159,30 +140,24 @@ DataSplits generate_dataset(const Robot& robot, const JointPrior& prior,
 }
 
 void save_dataset(const std::string& path, const DataSplits& data) {
-  const int dof = static_cast<int>(data.train.theta.cols());
-  const int m = static_cast<int>(data.train.pose.cols());
-  Writer w;
-  w.put_bytes(kMagic, sizeof(kMagic));
-  w.put(kFormatVersion);
-  w.put(static_cast<std::uint32_t>(dof));
-  w.put(static_cast<std::uint32_t>(m));
-  w.put(static_cast<std::uint32_t>(data.robot_id.size()));
-  w.put_bytes(data.robot_id.data(), data.robot_id.size());
-  w.put(data.seed);
-  put_vector(w, data.prior.mean());
-  put_vector(w, data.prior.std());
-  put_vector(w, data.prior.lower());
-  put_vector(w, data.prior.upper());
-  for (const Dataset* d : {&data.train, &data.validation, &data.test}) {
-    w.put(static_cast<std::uint64_t>(d->size()));
+  const std::int64_t dof = data.train.theta.cols(), m = data.train.pose.cols();
+  detail::TensorFile file;
+  const Dataset* splits[3] = {&data.train, &data.validation, &data.test};
+  for (int s = 0; s < 3; ++s) {
+    const std::string name = kSplitNames[s];
+    file.tensors[name + ".theta"] = detail::make_tensor(splits[s]->theta.data(), {splits[s]->size(), dof});
+    file.tensors[name + ".pose"] = detail::make_tensor(splits[s]->pose.data(), {splits[s]->size(), m});
   }
-  for (const Dataset* d : {&data.train, &data.validation, &data.test}) {
-    w.put_bytes(d->theta.data(), sizeof(double) * d->theta.size());
-    w.put_bytes(d->pose.data(), sizeof(double) * d->pose.size());
-  }
-  const std::uint64_t sum = fnv1a(w.str().data(), w.str().size());
-  w.put(sum);
-  detail::write_file_atomically(path, w.str());
+  file.tensors["prior.mean"] = detail::make_tensor(data.prior.mean().data(), {dof});
+  file.tensors["prior.std"] = detail::make_tensor(data.prior.std().data(), {dof});
+  file.tensors["prior.lower"] = detail::make_tensor(data.prior.lower().data(), {dof});
+  file.tensors["prior.upper"] = detail::make_tensor(data.prior.upper().data(), {dof});
+  file.metadata["format"] = kFormatName;
+  file.metadata["format_version"] = kFormatVersion;
+  file.metadata["robot"] = data.robot_id;
+  file.metadata["seed"] = std::to_string(data.seed);
+  file.metadata["checksum"] = std::to_string(detail::dataset_cache_checksum(file));
+  detail::save_safetensors(path, file);
 }
 
 DataSplits load_dataset(const std::string& path) {
@@ -190,84 +165,53 @@ DataSplits load_dataset(const std::string& path) {
 }
 
 DataSplits decode_dataset(std::string_view bytes, const std::string& path) {
-  Reader r(bytes, path);
-  char magic[8];
-  r.get_bytes(magic, sizeof(magic), "magic number");
-  if (std::memcmp(magic, kMagic, sizeof(magic)) != 0) {
-    throw FileError(path, "not an innik dataset cache (bad magic number)");
+  const detail::TensorFile file = detail::decode_safetensors(bytes, path);
+  if (metadata(file, "format", path) != kFormatName) {
+    throw FileError(path, "not an innik dataset cache (format is not " + std::string(kFormatName) + ")");
   }
-  const auto version = r.get<std::uint32_t>("format version");
+  const std::string& version = metadata(file, "format_version", path);
   if (version != kFormatVersion) {
-    throw FileError(path, "dataset format version " + std::to_string(version) +
-                              " is not supported (this build reads version " +
-                              std::to_string(kFormatVersion) + ")");
+    throw FileError(path, "dataset format version " + detail::quote(version) +
+                              " is not supported (this build reads version " + kFormatVersion + ")");
   }
-  const auto dof = r.get<std::uint32_t>("header");
-  const auto m = r.get<std::uint32_t>("header");
-  const auto id_len = r.get<std::uint32_t>("header");
-  if (dof < 1 || dof > 1024 || m < 1 || m > 64 || id_len > 4096) {
-    throw FileError(path, "implausible header (dof " + std::to_string(dof) + ", pose size " +
-                              std::to_string(m) + ", robot id length " + std::to_string(id_len) +
-                              ")");
-  }
-  // The checksum covers everything before it; check it before trusting sizes.
-  if (bytes.size() < sizeof(std::uint64_t)) throw FileError(path, "truncated");
-  std::uint64_t stored;
-  std::memcpy(&stored, bytes.data() + bytes.size() - sizeof(stored), sizeof(stored));
-  std::string robot_id(id_len, '\0');
-  r.get_bytes(robot_id.data(), id_len, "robot id");
-  DataSplits out;
-  out.robot_id = robot_id;
-  out.seed = r.get<std::uint64_t>("header");
-  Eigen::VectorXd mean = get_vector(r, dof, "prior");
-  Eigen::VectorXd std = get_vector(r, dof, "prior");
-  Eigen::VectorXd lower = get_vector(r, dof, "prior");
-  Eigen::VectorXd upper = get_vector(r, dof, "prior");
-  std::uint64_t sizes[3];
-  for (auto& s : sizes) s = r.get<std::uint64_t>("split sizes");
-  // Every length is checked against what the file holds before allocating.
-  const std::uint64_t row_bytes = sizeof(double) * (dof + m);
-  const std::uint64_t payload = r.remaining();
-  std::uint64_t rows = 0;
-  for (auto s : sizes) {
-    // generate_dataset never writes an empty split.
-    if (s == 0) throw FileError(path, "bad header: a split holds no samples");
-    if (s > payload / row_bytes) throw FileError(path, "split sizes exceed the file's size");
-    rows += s;
-  }
-  if (rows * row_bytes + sizeof(std::uint64_t) != payload) {
-    throw FileError(path, "size mismatch: header promises " + std::to_string(rows) +
-                              " samples, file holds " + std::to_string(payload) +
-                              " bytes of data (truncated or padded)");
-  }
-  if (fnv1a(bytes.data(), bytes.size() - sizeof(stored)) != stored) {
+  if (metadata(file, "checksum", path) != std::to_string(detail::dataset_cache_checksum(file))) {
     throw FileError(path, "checksum mismatch: the file is corrupt");
   }
+  DataSplits out;
+  out.robot_id = metadata(file, "robot", path);
+  const std::string& seed = metadata(file, "seed", path);
+  if (seed.empty() || seed.size() > 20 || seed.find_first_not_of("0123456789") != std::string::npos ||
+      (seed.size() == 20 && seed > "18446744073709551615")) {
+    throw FileError(path, "bad metadata: seed " + detail::quote(seed) + " is not a 64-bit unsigned integer");
+  }
+  out.seed = std::stoull(seed);
   std::unique_ptr<Robot> robot;
   try {
-    out.prior = JointPrior(mean, std, lower, upper);
-    robot = robot_from_id(robot_id);
+    robot = robot_from_id(out.robot_id);
   } catch (const std::invalid_argument& e) {
-    throw FileError(path, std::string("bad header: ") + e.what());
+    throw FileError(path, std::string("bad metadata: ") + e.what());
   }
-  // The sizes must be those of the robot the cache names, or its rows would
-  // be read as another arm's.
-  if (static_cast<std::uint32_t>(robot->dof()) != dof ||
-      static_cast<std::uint32_t>(robot->pose_dim()) != m) {
-    throw FileError(path, "bad header: robot " + robot_id + " has dof " +
-                              std::to_string(robot->dof()) + " and pose size " +
-                              std::to_string(robot->pose_dim()) + ", the header says " +
-                              std::to_string(dof) + " and " + std::to_string(m));
+  // Every shape must be the robot's, or rows would be read as another arm's.
+  const int dof = robot->dof(), m = robot->pose_dim();
+  try {
+    out.prior = JointPrior(read_vector(file, "prior.mean", dof, path), read_vector(file, "prior.std", dof, path),
+                           read_vector(file, "prior.lower", dof, path), read_vector(file, "prior.upper", dof, path));
+  } catch (const std::invalid_argument& e) {
+    throw FileError(path, std::string("bad prior: ") + e.what());
   }
   Dataset* splits[3] = {&out.train, &out.validation, &out.test};
   for (int s = 0; s < 3; ++s) {
-    splits[s]->theta.resize(static_cast<Eigen::Index>(sizes[s]), dof);
-    splits[s]->pose.resize(static_cast<Eigen::Index>(sizes[s]), m);
-    r.get_bytes(splits[s]->theta.data(), sizeof(double) * splits[s]->theta.size(), "data");
-    r.get_bytes(splits[s]->pose.data(), sizeof(double) * splits[s]->pose.size(), "data");
-    if (!splits[s]->theta.allFinite() || !splits[s]->pose.allFinite()) {
-      throw FileError(path, "data holds non-finite values");
+    const std::string name = kSplitNames[s];
+    splits[s]->theta = read_matrix(file, name + ".theta", dof, path);
+    splits[s]->pose = read_matrix(file, name + ".pose", m, path);
+    if (splits[s]->theta.rows() != splits[s]->pose.rows()) {
+      throw FileError(path, "bad cache: split " + name + " has " + std::to_string(splits[s]->theta.rows()) +
+                                " joint rows but " + std::to_string(splits[s]->pose.rows()) + " pose rows");
     }
+  }
+  if (file.tensors.size() != 10) {
+    throw FileError(path, "bad cache: " + std::to_string(file.tensors.size()) +
+                              " tensors, expected the 6 splits and the 4 prior vectors");
   }
   return out;
 }

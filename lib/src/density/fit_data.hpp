@@ -2,7 +2,7 @@
 // Gaussian fits (density.cpp) and the mixture fits (gaussian_mixture.cpp).
 #pragma once
 
-#include "innik/robot/kinematics.hpp"
+#include "innik/core/matrix.hpp"
 
 namespace innik::detail {
 

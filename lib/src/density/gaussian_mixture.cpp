@@ -1,5 +1,7 @@
 #include "innik/density/gaussian_mixture.hpp"
 
+#include "innik/core/random_streams.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -186,7 +188,7 @@ class EmFitter {
   // and one M-step from those hard assignments.
   Mixture initial_mixture(int k) const {
     const Eigen::Index n = x_.rows();
-    Rng rng(options_.seed);
+    Rng rng(stream_seed(options_.seed, StreamDomain::kMixtureInit));
     std::vector<Eigen::Index> centres;
     centres.push_back(static_cast<Eigen::Index>(rng.uniform_int(n)));
     Eigen::VectorXd d2 = (x_.rowwise() - x_.row(centres[0])).rowwise().squaredNorm();

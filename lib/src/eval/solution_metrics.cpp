@@ -5,7 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "innik/core/random.hpp"
+#include "innik/core/random_streams.hpp"
 #include "solve/pose_index.hpp"
 
 namespace innik {
@@ -14,9 +14,6 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kTwoPi = 2 * kPi;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-// Stream index of the reference draws under ReferencePosteriorOptions::seed
-// (any fixed value other than the small chunk indices datasets use).
-constexpr std::uint64_t kReferenceStream = 0x5245464552454E43ULL;  // "REFERENC"
 
 // The joints of the solutions with finite entries, wrapped, one per row.
 RowMatrixXd wrapped_joints(const Solutions& solutions, Eigen::Index dof) {
@@ -320,7 +317,7 @@ ReferencePosterior::ReferencePosterior(std::shared_ptr<const Robot> robot, Joint
   const Eigen::Index n = s.robot->dof(), m = s.robot->pose_dim();
   s.theta.resize(options.samples, n);
   s.pose.resize(options.samples, m);
-  Rng rng(derive_seed(options.seed, kReferenceStream));
+  Rng rng(stream_seed(options.seed, StreamDomain::kReferencePosterior));
   for (Eigen::Index i = 0; i < options.samples; ++i) {
     s.prior.sample(rng, s.theta.row(i).data());
     s.robot->evaluate(s.theta.row(i).data(), s.pose.row(i).data(), nullptr);

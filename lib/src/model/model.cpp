@@ -69,7 +69,9 @@
 #include <nlohmann/json.hpp>
 
 #include "core/atomic_file.hpp"
+#include "core/json_text.hpp"
 #include "core/safetensors.hpp"
+#include "nn/inn_config_json.hpp"
 #include "innik/core/file_error.hpp"
 #include "innik/core/version.hpp"
 #include "innik/density/gaussian_mixture.hpp"
@@ -78,6 +80,8 @@ namespace innik {
 namespace {
 
 using detail::DType;
+using detail::quote;
+using detail::shape_text;
 using detail::Tensor;
 using detail::TensorFile;
 using nlohmann::json;
@@ -85,27 +89,15 @@ using nlohmann::json;
 constexpr const char* kFormatName = "innik-model";
 // Recipes and summaries nest a few levels; the cap keeps a corrupted
 // "[[[[..." string from costing far more than its bytes to parse.
-constexpr int kMaxJsonDepth = 128;
+constexpr std::size_t kMaxJsonDepth = 128;
+
+bool is_valid_json(const std::string& text) {
+  return detail::json_problem(text, kMaxJsonDepth).empty();
+}
 // Every key save_model writes; load_model requires them all.
 const char* const kRequiredKeys[] = {
     "format",  "format_version", "robot",  "dof",     "pose_dim",     "inn",
     "density", "method",         "recipe", "summary", "innik_version"};
-const char* const kInnKeys[] = {"dim", "blocks", "hidden", "hidden_layers", "clamp", "seed"};
-
-// JSON-quotes text for messages, replacing invalid UTF-8 rather than
-// throwing.
-std::string quote(const std::string& text) {
-  return json(text).dump(-1, ' ', false, json::error_handler_t::replace);
-}
-
-std::string shape_text(const std::vector<std::int64_t>& shape) {
-  std::string out = "[";
-  for (std::size_t i = 0; i < shape.size(); ++i) {
-    if (i > 0) out += ", ";
-    out += std::to_string(shape[i]);
-  }
-  return out + "]";
-}
 
 std::string layer_name(int block, int net, int layer, const char* part) {
   return "block" + std::to_string(block) + ".net" + std::to_string(net) + ".layer" +
@@ -116,32 +108,6 @@ std::string perm_name(int k) { return "perm" + std::to_string(k); }
 
 const Mlp& subnet(const CouplingLayout& block, int net) {
   return net == 1 ? block.net1 : block.net2;
-}
-
-// True when text is syntactically valid JSON nested at most kMaxJsonDepth
-// deep. The depth is counted on the raw text before parsing; a miscount on
-// malformed text does not matter since the parse then fails anyway.
-bool is_valid_json(const std::string& text) {
-  int depth = 0;
-  bool in_string = false, escaped = false;
-  for (const char c : text) {
-    if (in_string) {
-      if (escaped) {
-        escaped = false;
-      } else if (c == '\\') {
-        escaped = true;
-      } else if (c == '"') {
-        in_string = false;
-      }
-    } else if (c == '"') {
-      in_string = true;
-    } else if (c == '[' || c == '{') {
-      if (++depth > kMaxJsonDepth) return false;
-    } else if (c == ']' || c == '}') {
-      --depth;
-    }
-  }
-  return json::accept(text);
 }
 
 // Parses a non-negative decimal integer with only digits (no sign, no
@@ -290,32 +256,12 @@ class Decoder {
     const std::string& text = meta("inn");
     if (!is_valid_json(text)) throw fail("metadata \"inn\" is not valid JSON");
     const json j = json::parse(text);
-    if (!j.is_object()) throw fail("metadata \"inn\" is not a JSON object");
-    for (const auto& item : j.items()) {
-      bool known = false;
-      for (const char* key : kInnKeys) known = known || item.key() == key;
-      if (!known) {
-        throw fail("metadata \"inn\": unknown key " + quote(item.key()));
-      }
-    }
     InnConfig config;
-    config.dim = inn_int(j, "dim");
-    config.blocks = inn_int(j, "blocks");
-    config.hidden = inn_int(j, "hidden");
-    config.hidden_layers = inn_int(j, "hidden_layers");
-    const json& clamp = inn_field(j, "clamp");
-    if (!clamp.is_number()) throw fail("metadata \"inn\": \"clamp\" is not a number");
-    config.clamp = clamp.get<double>();
-    const json& seed = inn_field(j, "seed");
-    if (seed.is_number_unsigned()) {
-      config.seed = seed.get<std::uint64_t>();
-    } else if (seed.is_number_integer() && seed.get<std::int64_t>() >= 0) {
-      config.seed = static_cast<std::uint64_t>(seed.get<std::int64_t>());
-    } else {
-      throw fail("metadata \"inn\": \"seed\" is not a non-negative integer");
+    try {
+      config = detail::inn_config_from_json(j);
+    } catch (const std::invalid_argument& e) {
+      throw fail(std::string("metadata \"inn\": ") + e.what());
     }
-    std::string why;
-    if (!config.is_valid(&why)) throw fail("metadata \"inn\": " + why);
     if (config.dim != dof) {
       throw fail("metadata \"inn\": dim " + std::to_string(config.dim) +
                  " does not match the robot's dof " + std::to_string(dof));
@@ -465,6 +411,32 @@ class Decoder {
     throw fail("density: unsupported kind");
   }
 
+  // The recipe's "dataset" object, typed; none when the recipe has none
+  // (a model trained on data innik did not generate).
+  std::optional<DatasetRecipe> dataset_recipe(const std::string& recipe_text) const {
+    const json recipe = json::parse(recipe_text);
+    if (!recipe.is_object() || !recipe.contains("dataset")) return std::nullopt;
+    const json& d = recipe["dataset"];
+    auto count = [&](const char* key) -> std::int64_t {
+      if (!d.is_object() || !d.contains(key) || !d[key].is_number_integer() || d[key].get<std::int64_t>() < 0) {
+        throw fail(std::string("metadata \"recipe\": dataset \"") + key +
+                   "\" is not a non-negative integer");
+      }
+      return d[key].get<std::int64_t>();
+    };
+    DatasetRecipe r;
+    r.samples = count("samples");
+    r.validation = count("validation");
+    r.test = count("test");
+    if (!d.contains("seed") || !d["seed"].is_number_unsigned()) {
+      if (!(d.contains("seed") && d["seed"].is_number_integer() && d["seed"].get<std::int64_t>() >= 0)) {
+        throw fail("metadata \"recipe\": dataset \"seed\" is not a non-negative integer");
+      }
+    }
+    r.seed = d["seed"].get<std::uint64_t>();
+    return r;
+  }
+
   std::string json_text(const char* key) const {
     const std::string& text = meta(key);
     if (!is_valid_json(text)) {
@@ -484,29 +456,6 @@ class Decoder {
       throw fail(std::string("metadata \"") + key + "\" is " + meta(key) + " but robot " +
                  quote(robot.id()) + " has " + key + " " + std::to_string(expected));
     }
-  }
-
-  const json& inn_field(const json& j, const char* key) const {
-    const auto it = j.find(key);
-    if (it == j.end()) {
-      throw fail(std::string("metadata \"inn\": missing \"") + key + "\"");
-    }
-    return *it;
-  }
-
-  int inn_int(const json& j, const char* key) const {
-    const json& value = inn_field(j, key);
-    const bool fits = value.is_number_unsigned()
-                          ? value.get<std::uint64_t>() <=
-                                static_cast<std::uint64_t>(std::numeric_limits<int>::max())
-                          : value.is_number_integer() &&
-                                value.get<std::int64_t>() >= std::numeric_limits<int>::min() &&
-                                value.get<std::int64_t>() <= std::numeric_limits<int>::max();
-    if (!fits) {
-      throw fail(std::string("metadata \"inn\": \"") + key +
-                 "\" is not an integer in the int range");
-    }
-    return static_cast<int>(value.get<std::int64_t>());
   }
 
   Eigen::VectorXd f64(const std::string& name, const std::vector<std::int64_t>& shape) const {
@@ -540,22 +489,10 @@ class Decoder {
     return out;
   }
 
-  // Joint limits may be infinite, which read_f64 refuses; NaN is not.
+  // Joint limits may be infinite (no limit), never NaN.
   Eigen::VectorXd limits(const std::string& name, int n) const {
-    const Tensor& tensor = file_.tensors.at(name);  // checked by check_tensors
-    if (tensor.dtype != DType::F64 || tensor.shape != std::vector<std::int64_t>{n} ||
-        tensor.bytes.size() != sizeof(double) * static_cast<std::size_t>(n)) {
-      throw fail("tensor " + quote(name) + " is not F64 of shape [" + std::to_string(n) + "]");
-    }
-    Eigen::VectorXd v(n);
-    std::memcpy(v.data(), tensor.bytes.data(), tensor.bytes.size());
-    for (int i = 0; i < n; ++i) {
-      if (std::isnan(v[i])) {
-        throw fail("tensor " + quote(name) + " holds NaN at index " + std::to_string(i) +
-                   " (limits may be infinite, not NaN)");
-      }
-    }
-    return v;
+    const std::vector<double> v = detail::read_f64_limits(file_, name, {n}, path_);
+    return Eigen::Map<const Eigen::VectorXd>(v.data(), n);
   }
 
   const TensorFile& file_;
@@ -575,20 +512,17 @@ IkModel decode_checked(std::string_view bytes, const std::string& path) {
   const int components = decoder.mixture_components(kind);
   decoder.check_tensors(expected_tensors(config, n, m, kind, components));
 
-  IkModel model;
-  model.robot = std::move(robot);
-  model.inn = decoder.inn(config);
-  model.prior = decoder.prior(n);
-  model.density = decoder.density(kind, n, m, components);
-  model.method = decoder.meta("method");
-  model.recipe_json = decoder.json_text("recipe");
-  model.summary_json = decoder.json_text("summary");
+  ModelProvenance provenance;
+  provenance.method = decoder.meta("method");
+  provenance.recipe_json = decoder.json_text("recipe");
+  provenance.summary_json = decoder.json_text("summary");
+  provenance.dataset = decoder.dataset_recipe(provenance.recipe_json);
   try {
-    model.validate();
+    return IkModel(std::move(robot), decoder.prior(n), decoder.inn(config),
+                   decoder.density(kind, n, m, components), std::move(provenance));
   } catch (const std::invalid_argument& e) {
     throw decoder.fail(std::string("inconsistent model: ") + e.what());
   }
-  return model;
 }
 
 // ----------------------------------------------------------------- encoding
@@ -661,24 +595,10 @@ void add_density(TensorFile* file, const LatentDensity& density) {
   throw std::invalid_argument("density: this density type cannot be stored in a model file");
 }
 
-}  // namespace
-
-IkModel::IkModel(const IkModel& other)
-    : robot(other.robot),
-      prior(other.prior),
-      inn(other.inn),
-      density(other.density ? other.density->clone() : nullptr),
-      method(other.method),
-      recipe_json(other.recipe_json),
-      summary_json(other.summary_json) {}
-
-IkModel& IkModel::operator=(const IkModel& other) {
-  // Copy first, then move in: *this is unchanged if the copy throws.
-  if (this != &other) *this = IkModel(other);
-  return *this;
-}
-
-void IkModel::validate() const {
+// The consistency of a model's parts; throws std::invalid_argument naming
+// the part.
+void check_model(const Robot* robot, const JointPrior& prior, const Inn<float>& inn,
+                 const LatentDensity* density) {
   if (!robot) throw std::invalid_argument("robot: the model has no robot");
   if (!density) {
     throw std::invalid_argument("density: the model has no latent density");
@@ -709,9 +629,32 @@ void IkModel::validate() const {
   }
 }
 
+}  // namespace
+
+IkModel::IkModel(std::shared_ptr<const Robot> robot, JointPrior prior, Inn<float> inn,
+                 std::shared_ptr<const LatentDensity> density, ModelProvenance provenance)
+    : robot_(std::move(robot)),
+      prior_(std::move(prior)),
+      inn_(std::move(inn)),
+      density_(std::move(density)),
+      provenance_(std::move(provenance)) {
+  check_model(robot_.get(), prior_, inn_, density_.get());
+  if (!is_valid_json(provenance_.recipe_json)) {
+    throw std::invalid_argument("provenance: recipe_json is not valid JSON");
+  }
+  if (!is_valid_json(provenance_.summary_json)) {
+    throw std::invalid_argument("provenance: summary_json is not valid JSON");
+  }
+}
+
+IkModel IkModel::with_density(std::shared_ptr<const LatentDensity> density,
+                              ModelProvenance provenance) const {
+  return IkModel(robot_, prior_, inn_, std::move(density), std::move(provenance));
+}
+
+
 std::string encode_model(const IkModel& model) {
-  model.validate();
-  const Inn<float>& inn = model.inn;
+  const Inn<float>& inn = model.inn();
   const Vec<float>& params = inn.params();
   for (Eigen::Index i = 0; i < params.size(); ++i) {
     if (!std::isfinite(params[i])) {
@@ -719,11 +662,15 @@ std::string encode_model(const IkModel& model) {
       throw std::invalid_argument("inn: parameter " + std::to_string(i) + " is not finite");
     }
   }
-  if (!is_valid_json(model.recipe_json)) {
-    throw std::invalid_argument("recipe_json: not valid JSON");
-  }
-  if (!is_valid_json(model.summary_json)) {
-    throw std::invalid_argument("summary_json: not valid JSON");
+  // The typed dataset recipe is the source of truth for the recipe's
+  // "dataset" object (the constructor checked both texts are valid JSON).
+  const ModelProvenance& provenance = model.provenance();
+  json recipe = json::parse(provenance.recipe_json);
+  if (provenance.dataset) {
+    if (!recipe.is_object()) recipe = json::object();
+    const DatasetRecipe& d = *provenance.dataset;
+    recipe["dataset"] = {
+        {"samples", d.samples}, {"validation", d.validation}, {"test", d.test}, {"seed", d.seed}};
   }
 
   TensorFile file;
@@ -746,27 +693,24 @@ std::string encode_model(const IkModel& model) {
     const std::vector<std::int64_t> values(perm.begin(), perm.end());
     file.tensors[perm_name(static_cast<int>(k))] = detail::make_tensor(values.data(), {n});
   }
-  add_vector(&file, "prior.mean", model.prior.mean());
-  add_vector(&file, "prior.std", model.prior.std());
-  add_vector(&file, "prior.lower", model.prior.lower());
-  add_vector(&file, "prior.upper", model.prior.upper());
-  add_density(&file, *model.density);
+  add_vector(&file, "prior.mean", model.prior().mean());
+  add_vector(&file, "prior.std", model.prior().std());
+  add_vector(&file, "prior.lower", model.prior().lower());
+  add_vector(&file, "prior.upper", model.prior().upper());
+  add_density(&file, model.density());
 
-  const InnConfig& config = inn.config();
-  const json inn_json = {{"dim", config.dim},       {"blocks", config.blocks},
-                         {"hidden", config.hidden}, {"hidden_layers", config.hidden_layers},
-                         {"clamp", config.clamp},   {"seed", config.seed}};
+  const json inn_json = detail::inn_config_to_json(inn.config());
   auto& meta = file.metadata;
   meta["format"] = kFormatName;
   meta["format_version"] = std::to_string(kModelFormatVersion);
-  meta["robot"] = model.robot->id();
-  meta["dof"] = std::to_string(model.robot->dof());
-  meta["pose_dim"] = std::to_string(model.robot->pose_dim());
+  meta["robot"] = model.robot().id();
+  meta["dof"] = std::to_string(model.robot().dof());
+  meta["pose_dim"] = std::to_string(model.robot().pose_dim());
   meta["inn"] = inn_json.dump();
-  meta["density"] = density_kind_name(model.density->kind());
-  meta["method"] = model.method;
-  meta["recipe"] = model.recipe_json;
-  meta["summary"] = model.summary_json;
+  meta["density"] = density_kind_name(model.density().kind());
+  meta["method"] = provenance.method;
+  meta["recipe"] = recipe.dump();
+  meta["summary"] = provenance.summary_json;
   meta["innik_version"] = version();
   return detail::encode_safetensors(file);
 }

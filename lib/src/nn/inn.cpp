@@ -1,5 +1,7 @@
 #include "innik/nn/inn.hpp"
 
+#include "innik/core/random_streams.hpp"
+
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
@@ -40,19 +42,17 @@ Inn<T>::Inn(const InnConfig& config) : config_(config) {
     blocks_.push_back(std::move(c));
   }
   params_ = Vec<T>::Zero(offset);
-  Rng rng(derive_seed(config.seed, 0));
+  Rng rng(stream_seed(config.seed, StreamDomain::kInitialWeights));
   for (const auto& c : blocks_) {
     c.net2.initialize(rng, params_.data());
     c.net1.initialize(rng, params_.data());
   }
   // Fixed random permutations (Fisher–Yates) from their own stream.
-  Rng perm_rng(derive_seed(config.seed, 1));
+  Rng perm_rng(stream_seed(config.seed, StreamDomain::kPermutations));
   for (int k = 0; k + 1 < config.blocks; ++k) {
     std::vector<int> p(n);
     std::iota(p.begin(), p.end(), 0);
-    for (int i = n - 1; i > 0; --i) {
-      std::swap(p[i], p[perm_rng.uniform_int(static_cast<std::uint64_t>(i) + 1)]);
-    }
+    shuffle(perm_rng, p.data(), n);
     perms_.push_back(std::move(p));
   }
 }

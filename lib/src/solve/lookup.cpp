@@ -6,7 +6,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "solve/checks.hpp"
 #include "solve/pose_index.hpp"
+#include "solve/refine_unchecked.hpp"
 
 namespace innik {
 namespace {
@@ -15,27 +17,6 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-void check_pose(const Eigen::VectorXd& pose, Eigen::Index m) {
-  if (pose.size() != m) {
-    throw std::invalid_argument("pose: expected " + std::to_string(m) + " values, got " +
-                                std::to_string(pose.size()));
-  }
-  for (Eigen::Index i = 0; i < m; ++i) {
-    if (!std::isfinite(pose[i])) {
-      std::ostringstream msg;
-      msg << "pose[" << i << "]: must be finite, got " << pose[i];
-      throw std::invalid_argument(msg.str());
-    }
-  }
-}
-
-void check_k(int k, std::int64_t max_k, const char* why_max) {
-  if (k < 1 || k > max_k) {
-    throw std::invalid_argument("k: must be in [1, " + std::to_string(max_k) + "] (" + why_max +
-                                "), got " + std::to_string(k));
-  }
 }
 
 }  // namespace
@@ -65,8 +46,8 @@ PoseLookup& PoseLookup::operator=(PoseLookup&&) noexcept = default;
 const Dataset& PoseLookup::data() const { return impl_->data; }
 
 std::vector<std::int64_t> PoseLookup::nearest(const Eigen::VectorXd& pose, int k) const {
-  check_pose(pose, pose_dim());
-  check_k(k, size(), "the table's size");
+  detail::check_pose(pose, pose_dim());
+  detail::check_k(k, size(), "the table's size");
   std::vector<std::uint32_t> idx(static_cast<std::size_t>(k));
   std::vector<double> dist_sq(static_cast<std::size_t>(k));
   impl_->index->nearest(pose.data(), k, idx.data(), dist_sq.data());
@@ -118,29 +99,28 @@ LookupSolver::LookupSolver(std::shared_ptr<const Robot> robot, JointPrior prior,
 }
 
 Solutions LookupSolver::solve(const Eigen::VectorXd& pose, int k) const {
-  check_pose(pose, robot_->pose_dim());
-  check_k(k, std::min<std::int64_t>(LookupOptions::kMaxSolutions, table_.size()),
-          "at most kMaxSolutions and the training table's size");
+  detail::check_pose(pose, robot_->pose_dim());
+  detail::check_k(k, std::min<std::int64_t>(kMaxSolutions, table_.size()),
+                  "at most kMaxSolutions and the training table's size");
   const auto t0 = Clock::now();
-  const int n = robot_->dof(), m = robot_->pose_dim();
+  const int n = robot_->dof();
   const RowMatrixXd seeds = table_.lookup_seeds(pose, k);
   const JointPrior* limits = prior_.has_limits() ? &prior_ : nullptr;
 
   Solutions out;
   out.pose = pose;
   out.solutions.resize(static_cast<std::size_t>(k));
-  Eigen::VectorXd reached(m);
   for (int i = 0; i < k; ++i) {
     const auto ti = Clock::now();
     Solution& s = out.solutions[static_cast<std::size_t>(i)];
     s.seed = seeds.row(i).transpose();
-    robot_->evaluate(s.seed.data(), reached.data(), nullptr);
-    s.seed_error = (reached - pose).norm();
     s.joints.resize(n);
-    const RefineSummary r =
-        refine(*robot_, limits, pose.data(), s.seed.data(), s.joints.data(), options_.refine);
+    const RefineSummary r = detail::refine_unchecked(*robot_, limits, pose.data(), s.seed.data(),
+                                                     s.joints.data(), options_.refine);
+    s.seed_error = r.initial_error;
     s.error = r.final_error;
     s.converged = r.converged;
+    s.termination = r.termination;
     s.iterations = r.iterations;
     s.seconds = seconds_since(ti);
   }

@@ -7,7 +7,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "innik/core/random.hpp"
+#include "innik/core/random_streams.hpp"
+#include "solve/checks.hpp"
 
 namespace innik {
 namespace {
@@ -42,19 +43,6 @@ void solve_damped(const double* J, int m, int n, double lambda2, const double* e
     for (int p = i + 1; p < m; ++p) s -= L[p * kM + i] * y[p];
     y[i] = s / L[i * kM + i];
   }
-}
-
-// A 64-bit hash of pose's values, for per-pose random streams. -0.0 and 0.0
-// hash alike (x + 0.0 maps -0.0 to 0.0), as they are the same target.
-std::uint64_t hash_pose(const Eigen::VectorXd& pose) {
-  std::uint64_t h = 0x243F6A8885A308D3ULL;
-  for (Eigen::Index i = 0; i < pose.size(); ++i) {
-    const double v = pose[i] + 0.0;
-    std::uint64_t bits;
-    std::memcpy(&bits, &v, sizeof bits);
-    h = derive_seed(h, bits);
-  }
-  return h;
 }
 
 }  // namespace
@@ -150,21 +138,11 @@ NewtonRun NewtonRaphsonSolver::iterate(const double* pose, const double* start,
 Solutions NewtonRaphsonSolver::solve(const Eigen::VectorXd& pose, int k) const {
   const auto t0 = Clock::now();
   const int n = robot_->dof(), m = robot_->pose_dim();
-  if (pose.size() != m) {
-    std::ostringstream msg;
-    msg << "pose: expected " << m << " values, got " << pose.size();
-    throw std::invalid_argument(msg.str());
-  }
-  if (!pose.allFinite()) {
-    throw std::invalid_argument("pose: values must be finite (no NaN or inf)");
-  }
-  if (k < 1 || k > kMaxSolutions) {
-    std::ostringstream msg;
-    msg << "k: expected 1 <= k <= " << kMaxSolutions << ", got " << k;
-    throw std::invalid_argument(msg.str());
-  }
+  detail::check_pose(pose, m);
+  detail::check_k(k, kMaxSolutions);
 
-  Rng rng(derive_seed(options_.seed, hash_pose(pose)));
+  Rng rng(stream_seed(options_.seed, StreamDomain::kNewtonStarts,
+                      pose_hash(pose.data(), static_cast<int>(pose.size()))));
   Solutions out;
   out.pose = pose;
   out.solutions.resize(static_cast<std::size_t>(k));
@@ -180,6 +158,8 @@ Solutions NewtonRaphsonSolver::solve(const Eigen::VectorXd& pose, int k) const {
     s.iterations = run.iterations;
     s.converged = run.error <= options_.tolerance &&
                   (!prior_.has_limits() || prior_.within_limits(s.joints.data()));
+    s.termination = run.error <= options_.tolerance ? RefineTermination::kReachedTolerance
+                                                    : RefineTermination::kMaxIterations;
   }
   out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return out;

@@ -1,5 +1,7 @@
 #include "innik/solve/refine.hpp"
 
+#include "solve/refine_unchecked.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -104,28 +106,28 @@ class TinyFunction {
 };
 
 template <int R, int N>
-const char* tiny_status_name(int status) {
+RefineTermination tiny_termination(int status) {
   using Solver = ceres::TinySolver<TinyFunction<R, N>>;
   switch (status) {
     case Solver::GRADIENT_TOO_SMALL:
-      return "gradient tolerance reached";
+      return RefineTermination::kGradientTolerance;
     case Solver::RELATIVE_STEP_SIZE_TOO_SMALL:
-      return "parameter tolerance reached";
+      return RefineTermination::kParameterTolerance;
     case Solver::COST_TOO_SMALL:
-      return "error below tolerance/1000";
+      return RefineTermination::kReachedTolerance;
     case Solver::HIT_MAX_ITERATIONS:
-      return "max_iterations reached";
+      return RefineTermination::kMaxIterations;
     case Solver::COST_CHANGE_TOO_SMALL:
-      return "function tolerance reached";
+      return RefineTermination::kFunctionTolerance;
   }
-  return "unknown";
+  return RefineTermination::kFailure;
 }
 
 // One Levenberg–Marquardt run in place on theta; returns iterations taken.
-// termination, when not null, gets why it stopped.
+// termination gets why it stopped.
 template <int R, int N>
 int run_tiny_sized(const Residuals& residuals, bool stop_at_margin, const RefineOptions& options,
-                   double* theta, std::string* termination) {
+                   double* theta, RefineTermination* termination) {
   TinyFunction<R, N> function(residuals);
   ceres::TinySolver<TinyFunction<R, N>> solver;
   // TinySolver's loop runs iterations 1 .. max_num_iterations − 1.
@@ -150,7 +152,7 @@ int run_tiny_sized(const Residuals& residuals, bool stop_at_margin, const Refine
   // Steps to non-finite residuals are rejected (their gain ratio is NaN), so
   // x is the best point seen; the check is a guard only.
   if (x.allFinite()) theta_map = x;
-  if (termination) *termination = tiny_status_name<R, N>(summary.status);
+  *termination = tiny_termination<R, N>(summary.status);
   return std::min(summary.iterations, options.max_iterations);
 }
 
@@ -158,14 +160,14 @@ int run_tiny_sized(const Residuals& residuals, bool stop_at_margin, const Refine
 // pull stage M + N.
 template <int M, int N>
 int run_tiny_fixed(const Residuals& residuals, bool stop_at_margin, const RefineOptions& options,
-                   double* theta, std::string* termination) {
+                   double* theta, RefineTermination* termination) {
   return residuals.num_residuals() == M
              ? run_tiny_sized<M, N>(residuals, stop_at_margin, options, theta, termination)
              : run_tiny_sized<M + N, N>(residuals, stop_at_margin, options, theta, termination);
 }
 
 int run_tiny(const Residuals& residuals, bool stop_at_margin, const RefineOptions& options,
-             double* theta, std::string* termination) {
+             double* theta, RefineTermination* termination) {
   if (residuals.pose_dim() == 2) {
     switch (residuals.num_parameters()) {
       case 3:
@@ -224,8 +226,23 @@ class StopAtMargin final : public ceres::IterationCallback {
   double threshold_;
 };
 
+RefineTermination ceres_termination(const ceres::Solver::Summary& summary) {
+  if (summary.termination_type == ceres::USER_SUCCESS) return RefineTermination::kReachedTolerance;
+  if (summary.termination_type == ceres::NO_CONVERGENCE) return RefineTermination::kMaxIterations;
+  if (summary.termination_type != ceres::CONVERGENCE) return RefineTermination::kFailure;
+  // Ceres names the tolerance that ended a converged run only in its message.
+  const std::string& why = summary.message;
+  if (why.find("Function tolerance") != std::string::npos) {
+    return RefineTermination::kFunctionTolerance;
+  }
+  if (why.find("Gradient tolerance") != std::string::npos) {
+    return RefineTermination::kGradientTolerance;
+  }
+  return RefineTermination::kParameterTolerance;
+}
+
 int run_ceres(const Residuals& residuals, const JointPrior* bounds, bool stop_at_margin,
-              const RefineOptions& options, double* theta, std::string* termination) {
+              const RefineOptions& options, double* theta, RefineTermination* termination) {
   const int n = residuals.num_parameters();
   CeresCost cost(residuals);
   ceres::Problem::Options problem_options;
@@ -257,13 +274,7 @@ int run_ceres(const Residuals& residuals, const JointPrior* bounds, bool stop_at
   if (stop_at_margin) solver_options.callbacks.push_back(&stop);
   ceres::Solver::Summary summary;
   ceres::Solve(solver_options, &problem, &summary);
-  if (!termination) {
-  } else if (summary.termination_type == ceres::USER_SUCCESS) {
-    *termination = "error below tolerance/1000";
-  } else {
-    *termination = std::string(ceres::TerminationTypeToString(summary.termination_type)) + ": " +
-                   summary.message;
-  }
+  *termination = ceres_termination(summary);
   // iterations[0] is the evaluation at the seed, not a step.
   return std::max(0, static_cast<int>(summary.iterations.size()) - 1);
 }
@@ -318,10 +329,18 @@ bool RefineOptions::is_valid(std::string* why) const {
 
 std::string RefineSummary::brief_report() const {
   std::ostringstream out;
-  out << (converged ? "converged" : "not converged") << " (" << backend << ", " << iterations
-      << " iterations): error " << initial_error << " -> " << final_error
-      << (within_limits ? "" : ", outside limits") << "; " << termination;
+  out << (converged ? "converged" : "not converged") << " (" << refine_backend_name(backend) << ", "
+      << iterations << " iterations): error " << initial_error << " -> " << final_error
+      << (within_limits ? "" : ", outside limits") << "; ";
+  if (pull_termination != RefineTermination::kNotRun) {
+    out << "pull: " << refine_termination_name(pull_termination) << ", polish: ";
+  }
+  out << refine_termination_name(termination);
   return out.str();
+}
+
+bool is_converged(double error, bool within_limits, const RefineOptions& options) {
+  return error <= options.tolerance && (within_limits || !options.use_limits);
 }
 
 RefineSummary refine(const Robot& robot, const JointPrior* limits, const double* pose,
@@ -338,9 +357,29 @@ RefineSummary refine(const Robot& robot, const JointPrior* limits, const double*
   }
   check_finite(pose, m, "pose");
   check_finite(seed, n, "seed");
+  return detail::refine_unchecked(robot, limits, pose, seed, out, options);
+}
 
+namespace detail {
+
+double pose_error_norm(const Robot& robot, const double* theta, const double* pose) {
+  constexpr int kStack = 64;
+  double stack[kStack];
+  std::vector<double> heap;
+  double* scratch = stack;
+  if (robot.pose_dim() > kStack) {
+    heap.resize(static_cast<std::size_t>(robot.pose_dim()));
+    scratch = heap.data();
+  }
+  return pose_error(robot, theta, pose, scratch);
+}
+
+RefineSummary refine_unchecked(const Robot& robot, const JointPrior* limits, const double* pose,
+                               const double* seed, double* out, const RefineOptions& options) {
+  const int n = robot.dof(), m = robot.pose_dim();
   const bool bounded = limits && options.use_limits && limits->has_limits();
-  const RefineBackend backend = bounded ? RefineBackend::kCeresSolve : options.backend;
+  RefineSummary summary;
+  summary.backend = bounded ? RefineBackend::kCeresSolve : options.backend;
 
   // The seed is kept: out may alias it, and the pull is towards it. On the
   // stack for the usual sizes: the solver's hot path allocates nothing.
@@ -356,11 +395,17 @@ RefineSummary refine(const Robot& robot, const JointPrior* limits, const double*
     scratch = scratch_heap.data();
   }
   std::copy(seed, seed + n, anchor);
-  RefineSummary summary;
-  if (options.describe) summary.backend = refine_backend_name(backend);
-  summary.initial_error = pose_error(robot, seed, pose, scratch);
-
   std::copy(anchor, anchor + n, out);
+  summary.initial_error = pose_error(robot, seed, pose, scratch);
+  summary.iterations = 0;
+  if (!std::isfinite(summary.initial_error)) {
+    // A non-finite seed (a diverged network) cannot be refined: a failure
+    // of this solution, reported, never a silent NaN "solution".
+    summary.final_error = summary.initial_error;
+    summary.within_limits = !limits || limits->within_limits(out);
+    summary.termination = RefineTermination::kFailure;
+    return summary;
+  }
   if (bounded) {
     // ceres::Solve needs a feasible start.
     for (int j = 0; j < n; ++j) {
@@ -368,32 +413,27 @@ RefineSummary refine(const Robot& robot, const JointPrior* limits, const double*
     }
   }
 
-  auto run = [&](const Residuals& residuals, bool stop_at_margin, std::string* termination) {
-    return backend == RefineBackend::kTinySolver
+  auto run = [&](const Residuals& residuals, bool stop_at_margin, RefineTermination* termination) {
+    return summary.backend == RefineBackend::kTinySolver
                ? run_tiny(residuals, stop_at_margin, options, out, termination)
                : run_ceres(residuals, bounded ? limits : nullptr, stop_at_margin, options, out,
                            termination);
   };
-
-  summary.iterations = 0;
-  std::string pulled, polished;
   if (options.seed_pull > 0) {
     // Stage 1: where on the solution set to land (near the seed).
-    summary.iterations += run(Residuals(robot, pose, anchor, options.seed_pull), false,
-                              options.describe ? &pulled : nullptr);
-    if (options.describe) summary.termination = "pull: " + pulled + "; polish: ";
+    summary.iterations +=
+        run(Residuals(robot, pose, anchor, options.seed_pull), false, &summary.pull_termination);
   }
   // Stage 2 (the only one without a pull): reach the target.
-  summary.iterations +=
-      run(Residuals(robot, pose, anchor, 0.0), true, options.describe ? &polished : nullptr);
-  if (options.describe) summary.termination += polished;
+  summary.iterations += run(Residuals(robot, pose, anchor, 0.0), true, &summary.termination);
 
   summary.final_error = pose_error(robot, out, pose, scratch);
   summary.within_limits = !limits || limits->within_limits(out);
-  summary.converged =
-      summary.final_error <= options.tolerance && (summary.within_limits || !options.use_limits);
+  summary.converged = is_converged(summary.final_error, summary.within_limits, options);
   return summary;
 }
+
+}  // namespace detail
 
 const char* refine_backend_name(RefineBackend backend) {
   switch (backend) {
@@ -409,6 +449,26 @@ RefineBackend refine_backend_from_name(const std::string& name) {
   if (name == "tiny") return RefineBackend::kTinySolver;
   if (name == "ceres") return RefineBackend::kCeresSolve;
   throw std::invalid_argument("backend: unknown name '" + name + "' (expected tiny or ceres)");
+}
+
+const char* refine_termination_name(RefineTermination termination) {
+  switch (termination) {
+    case RefineTermination::kNotRun:
+      return "not-run";
+    case RefineTermination::kReachedTolerance:
+      return "reached-tolerance";
+    case RefineTermination::kFunctionTolerance:
+      return "function-tolerance";
+    case RefineTermination::kGradientTolerance:
+      return "gradient-tolerance";
+    case RefineTermination::kParameterTolerance:
+      return "parameter-tolerance";
+    case RefineTermination::kMaxIterations:
+      return "max-iterations";
+    case RefineTermination::kFailure:
+      return "failure";
+  }
+  return "unknown";
 }
 
 }  // namespace innik

@@ -1,5 +1,10 @@
 #include "innik/solve/solver.hpp"
 
+#include "innik/core/parallel.hpp"
+#include "innik/core/random_streams.hpp"
+#include "solve/checks.hpp"
+#include "solve/refine_unchecked.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -22,51 +27,21 @@ double seconds_since(Clock::time_point t0) {
 
 }  // namespace
 
-std::uint64_t pose_stream_seed(std::uint64_t seed, const double* pose, int size) {
-  std::uint64_t h = seed;
-  for (int i = 0; i < size; ++i) {
-    const double v = pose[i] == 0.0 ? 0.0 : pose[i];  // -0.0 and 0.0 alike
-    std::uint64_t bits;
-    std::memcpy(&bits, &v, sizeof bits);
-    h = derive_seed(h, bits);
-  }
-  return h;
-}
-
 bool SolveOptions::is_valid(std::string* why) const { return refine.is_valid(why); }
 
 IkSolver::IkSolver(std::shared_ptr<const IkModel> model, SolveOptions options)
     : model_(std::move(model)), options_(std::move(options)) {
+  // An IkModel is checked whole when built and cannot change after.
   if (!model_) throw std::invalid_argument("model: is null");
-  try {
-    model_->validate();
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string("model: ") + e.what());
-  }
   std::string why;
   if (!options_.is_valid(&why)) throw std::invalid_argument(why);
 }
 
 IkSolver::IkSolver(std::shared_ptr<const IkModel> model, const Robot& robot, SolveOptions options)
     : IkSolver(std::move(model), std::move(options)) {
-  if (model_->robot->id() != robot.id()) {
-    throw std::invalid_argument("model: trained for " + model_->robot->id() +
+  if (model_->robot().id() != robot.id()) {
+    throw std::invalid_argument("model: trained for " + model_->robot().id() +
                                 ", not for the robot " + robot.id());
-  }
-}
-
-void IkSolver::check_pose(const Eigen::VectorXd& pose) const {
-  const int m = model_->pose_dim();
-  if (pose.size() != m) {
-    throw std::invalid_argument("pose: expected " + std::to_string(m) + " values, got " +
-                                std::to_string(pose.size()));
-  }
-  for (int i = 0; i < m; ++i) {
-    if (!std::isfinite(pose[i])) {
-      std::ostringstream msg;
-      msg << "pose[" << i << "]: must be finite, got " << pose[i];
-      throw std::invalid_argument(msg.str());
-    }
   }
 }
 
@@ -90,60 +65,48 @@ Solutions IkSolver::solve(const Eigen::VectorXd& pose, int k) const {
 }
 
 void IkSolver::solve(const Eigen::VectorXd& pose, int k, Solutions& out, SolveWorkspace& ws) const {
-  check_pose(pose);
-  if (k < 1 || k > SolveOptions::kMaxSolutions) {
-    throw std::invalid_argument("k: must be in [1, " + std::to_string(SolveOptions::kMaxSolutions) +
-                                "], got " + std::to_string(k));
-  }
+  detail::check_pose(pose, model_->pose_dim());
+  detail::check_k(k, kMaxSolutions);
   const auto t0 = Clock::now();
   const IkModel& model = *model_;
-  const Robot& robot = *model.robot;
+  const Robot& robot = model.robot();
   const int n = model.dof(), m = model.pose_dim(), d = n - m;
 
   // k latent draws, one k-row inverse pass.
-  Rng rng(pose_stream_seed(options_.seed, pose.data(), m));
+  Rng rng(stream_seed(options_.seed, StreamDomain::kSolveLatents, pose_hash(pose.data(), m)));
   ws.z.resize(k, d);
-  model.density->sample(rng, k, pose.data(), ws.z.data());
+  model.density().sample(rng, k, pose.data(), ws.z.data());
   ws.in.resize(k, n);
   ws.seeds.resize(k, n);
   for (int c = 0; c < m; ++c) ws.in.col(c).setConstant(static_cast<float>(pose[c]));
   ws.in.rightCols(d) = ws.z.cast<float>();
-  model.inn.inverse(ws.in, ws.seeds, ws.inn);
+  model.inn().inverse(ws.in, ws.seeds, ws.inn);
 
   out.pose = pose;
   out.solutions.resize(k);
-  const JointPrior* limits = model.prior.has_limits() ? &model.prior : nullptr;
-  // The summary's strings are not needed here (and would allocate).
-  RefineOptions refine_options = options_.refine;
-  refine_options.describe = false;
-  constexpr int kStack = 16;
-  double reached_stack[kStack];
-  Eigen::VectorXd reached_heap;
-  double* reached = reached_stack;
-  if (m > kStack) {
-    reached_heap.resize(m);
-    reached = reached_heap.data();
-  }
+  const JointPrior* limits = model.prior().has_limits() ? &model.prior() : nullptr;
+  // Options were validated when the solver was built and the pose above:
+  // the k refinements run unchecked.
   for (int i = 0; i < k; ++i) {
     const auto ti = Clock::now();
     Solution& s = out.solutions[i];
     s.seed = ws.seeds.row(i).cast<double>().transpose();
-    robot.evaluate(s.seed.data(), reached, nullptr);
-    double err2 = 0;
-    for (int c = 0; c < m; ++c) err2 += (reached[c] - pose[c]) * (reached[c] - pose[c]);
-    s.seed_error = std::sqrt(err2);
     s.joints.resize(n);
-    if (options_.refine_seeds && s.seed.allFinite()) {
-      const RefineSummary r =
-          refine(robot, limits, pose.data(), s.seed.data(), s.joints.data(), refine_options);
+    if (options_.refine_seeds) {
+      const RefineSummary r = detail::refine_unchecked(robot, limits, pose.data(), s.seed.data(),
+                                                       s.joints.data(), options_.refine);
+      s.seed_error = r.initial_error;
       s.error = r.final_error;
       s.converged = r.converged;
+      s.termination = r.termination;
       s.iterations = r.iterations;
     } else {
+      s.seed_error = detail::pose_error_norm(robot, s.seed.data(), pose.data());
       s.joints = s.seed;
       s.error = s.seed_error;
-      s.converged = std::isfinite(s.error) && s.error <= options_.refine.tolerance &&
-                    (!limits || limits->within_limits(s.joints.data()));
+      s.converged =
+          is_converged(s.error, !limits || limits->within_limits(s.joints.data()), options_.refine);
+      s.termination = RefineTermination::kNotRun;
       s.iterations = 0;
     }
     s.seconds = seconds_since(ti);
@@ -156,51 +119,23 @@ std::vector<Solutions> IkSolver::solve_batch(const RowMatrixXd& poses, int k, in
     throw std::invalid_argument("poses: expected " + std::to_string(model_->pose_dim()) +
                                 " columns, got " + std::to_string(poses.cols()));
   }
-  if (threads < 0) throw std::invalid_argument("threads: must be >= 0 (0 = all cores)");
-  const Eigen::Index P = poses.rows();
-  std::vector<Solutions> out(P);
-  int t =
-      threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  t = static_cast<int>(std::min<Eigen::Index>(t, std::max<Eigen::Index>(P, 1)));
   // Check every argument before starting, so errors surface on the caller's
-  // thread instead of terminating a worker.
-  if (k < 1 || k > SolveOptions::kMaxSolutions) {
-    throw std::invalid_argument("k: must be in [1, " + std::to_string(SolveOptions::kMaxSolutions) +
-                                "], got " + std::to_string(k));
-  }
-  for (Eigen::Index i = 0; i < P; ++i) check_pose(poses.row(i).transpose());
-  std::atomic<Eigen::Index> next{0};
-  std::mutex failure_mutex;
-  std::exception_ptr failure;
-  // A failure in any thread (e.g. out of memory) stops the others and is
-  // rethrown here, never terminating the process.
-  auto work = [&]() noexcept {
-    try {
-      SolveWorkspace ws;  // one per thread
-      Eigen::VectorXd pose(poses.cols());
-      // Runs of kChunk consecutive poses: threads then write to distinct
-      // cache lines of `out` instead of alternating elements.
-      constexpr Eigen::Index kChunk = 8;
-      for (Eigen::Index start; (start = next.fetch_add(kChunk)) < P;) {
-        for (Eigen::Index i = start; i < std::min(start + kChunk, P); ++i) {
-          pose = poses.row(i).transpose();
-          solve(pose, k, out[i], ws);
-        }
-      }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(failure_mutex);
-      if (!failure) failure = std::current_exception();
-      next = P;
+  // thread with their names.
+  const int workers = resolve_threads(threads);
+  detail::check_k(k, kMaxSolutions);
+  const Eigen::Index P = poses.rows();
+  for (Eigen::Index i = 0; i < P; ++i) detail::check_pose(poses.row(i).transpose(), poses.cols());
+  std::vector<Solutions> out(P);
+  std::vector<SolveWorkspace> ws(static_cast<std::size_t>(std::max(1, workers)));
+  std::vector<Eigen::VectorXd> pose(ws.size(), Eigen::VectorXd(poses.cols()));
+  // Runs of 8 consecutive poses: threads then write to distinct cache lines
+  // of `out` instead of alternating elements.
+  parallel_for(P, workers, 8, [&](int w, std::int64_t begin, std::int64_t end) {
+    for (std::int64_t i = begin; i < end; ++i) {
+      pose[w] = poses.row(i).transpose();
+      solve(pose[w], k, out[i], ws[w]);
     }
-  };
-  std::vector<std::thread> pool;
-  try {
-    for (int i = 1; i < t; ++i) pool.emplace_back(work);
-  } catch (...) {  // could not start a thread: run on the ones we have
-  }
-  work();
-  for (auto& th : pool) th.join();
-  if (failure) std::rethrow_exception(failure);
+  });
   return out;
 }
 

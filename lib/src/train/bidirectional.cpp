@@ -79,8 +79,7 @@ BidirectionalParts bidirectional_loss(const Inn<T>& inn, const ConstRowMatRef<T>
                                 " rows for the " + mmd_estimator_name(options.estimator) + " MMD");
   }
   if (ws.out.rows() != B || ws.out.cols() != n) {
-    for (RowMat<T>* buf : {&ws.out, &ws.d_out, &ws.target, &ws.gen, &ws.d_gen, &ws.d_mmd,
-                           &ws.rec_in, &ws.rec, &ws.d_rec}) {
+    for (RowMat<T>* buf : {&ws.out, &ws.d_out, &ws.target, &ws.gen, &ws.d_gen, &ws.d_mmd}) {
       buf->resize(B, n);
     }
   }
@@ -135,15 +134,9 @@ BidirectionalParts bidirectional_loss(const Inn<T>& inn, const ConstRowMatRef<T>
   // L_rec: g⁻¹([x, ⌊g_z(θ)⌋]) against θ. Reuses the inverse workspace, whose
   // L_x contents have been consumed above.
   if (options.w_reconstruction != 0.0) {
-    ws.rec_in.leftCols(m) = pose;
-    ws.rec_in.rightCols(d) = ws.out.rightCols(d);
-    inn.inverse(ws.rec_in, ws.rec, ws.inverse);
-    const auto err_t = ws.rec - theta;
-    parts.reconstruction = double(err_t.squaredNorm() * inv_b);
-    if (grad) {
-      ws.d_rec = T(2 * options.w_reconstruction) * inv_b * err_t;
-      inn.backward_inverse(ws.d_rec, ws.inverse, grad, nullptr);
-    }
+    parts.reconstruction = reconstruction_loss<T>(inn, theta, pose, ws.out.rightCols(d),
+                                                  options.w_reconstruction, false, ws.inverse,
+                                                  ws.rec, grad);
   }
 
   parts.total = options.w_forward * parts.forward + s_latent * parts.latent +

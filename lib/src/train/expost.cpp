@@ -3,7 +3,8 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "innik/eval/metrics.hpp"
+#include "innik/nn/inn_batch.hpp"
+#include "innik/robot/ik_error.hpp"
 
 namespace innik {
 namespace {

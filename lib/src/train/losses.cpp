@@ -27,10 +27,6 @@ LossParts expost_loss(const Inn<T>& inn, const ConstRowMatRef<T>& theta,
     ws.d_cycle_in.resize(B, n);
     ws.out.resize(B, n);
     ws.d_out.resize(B, n);
-    ws.recon_in.resize(B, n);
-    ws.recon_out.resize(B, n);
-    ws.d_recon.resize(B, n);
-    ws.d_recon_in.resize(B, n);
     ws.log_det.resize(B);
     ws.d_log_det.resize(B);
   }
@@ -46,17 +42,9 @@ LossParts expost_loss(const Inn<T>& inn, const ConstRowMatRef<T>& theta,
     ws.d_out.rightCols(d) = T(2 * w.latent) * inv_b * ws.out.rightCols(d);
   }
   if (w.reconstruction != 0.0) {
-    ws.recon_in.leftCols(m) = pose;
-    ws.recon_in.rightCols(d) = ws.out.rightCols(d);
-    inn.inverse(ws.recon_in, ws.recon_out, ws.inverse);
-    const auto err_t = ws.recon_out - theta;
-    parts.reconstruction = double(err_t.squaredNorm() * inv_b);
-    if (grad) {
-      ws.d_recon = T(2 * w.reconstruction) * inv_b * err_t;
-      RowMatRef<T> d_in(ws.d_recon_in);
-      inn.backward_inverse(ws.d_recon, ws.inverse, grad, &d_in);
-      ws.d_out.rightCols(d) += ws.d_recon_in.rightCols(d);
-    }
+    parts.reconstruction = reconstruction_loss<T>(inn, theta, pose, ws.out.rightCols(d),
+                                                  w.reconstruction, true, ws.inverse, ws.recon, grad);
+    if (grad) ws.d_out.rightCols(d) += ws.recon.d_in.rightCols(d);
   }
   if (want_ld) {
     parts.log_det = double(ws.log_det.squaredNorm() * inv_b);

@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "innik/core/random.hpp"
+#include "innik/core/random_streams.hpp"
 
 namespace innik {
 namespace {
@@ -293,10 +293,6 @@ template NloptRunResult run_nlopt<double>(NloptObjective<double>&, const NloptOp
 
 namespace {
 
-// Round r draws from kNloptNoiseStream + r·2^32 + row: the same noise at
-// every evaluation of the round, so its objective is deterministic.
-constexpr std::uint64_t kNloptNoiseStream = 1ULL << 41;
-
 TrainTermination termination_of(const NloptRunResult& r) {
   switch (r.status) {
     case NloptStatus::kSuccess:
@@ -349,10 +345,8 @@ EpochOutcome NloptOptimizer::run_epoch(TrainingObjective& objective, const Epoch
   if (static_cast<Eigen::Index>(order_.size()) != N || order_seed_ != c.seed) {
     order_.resize(static_cast<std::size_t>(N));
     std::iota(order_.begin(), order_.end(), 0);
-    Rng shuffle(derive_seed(c.seed, 900000));
-    for (Eigen::Index i = N - 1; i > 0; --i) {
-      std::swap(order_[i], order_[shuffle.uniform_int(static_cast<std::uint64_t>(i) + 1)]);
-    }
+    Rng order_rng(stream_seed(c.seed, StreamDomain::kNloptShuffle));
+    shuffle(order_rng, order_.data(), N);
     order_seed_ = c.seed;
   }
   rows_.resize(static_cast<std::size_t>(chunk));
@@ -360,15 +354,18 @@ EpochOutcome NloptOptimizer::run_epoch(TrainingObjective& objective, const Epoch
   for (Eigen::Index r = 0; r < chunk; ++r) rows_[r] = order_[(round * chunk + r) % N];
   // Sub-batches of at least 4096 rows: GEMM efficiency, bounded memory.
   const Eigen::Index sub = std::min<Eigen::Index>(chunk, std::max<Eigen::Index>(sub_batch_, 4096));
-  const std::uint64_t noise = kNloptNoiseStream + (static_cast<std::uint64_t>(round) << 32);
+  // The same noise at every evaluation of the round (sub-batch i of round r:
+  // stream (r, first row)), so its objective is deterministic.
+  const std::uint64_t noise =
+      stream_seed(c.seed, StreamDomain::kNloptNoise, static_cast<std::uint64_t>(round));
   NloptObjective<float> f(objective.params(), [&](float* g) {
     double total = 0;
     for (Eigen::Index start = 0; start < chunk; start += sub) {
       const Eigen::Index b = std::min<Eigen::Index>(sub, chunk - start);
       if (g) sub_grad_.setZero();
-      const double loss =
-          objective.loss(rows_.data() + start, b, noise + static_cast<std::uint64_t>(start), c.step,
-                         true, g ? sub_grad_.data() : nullptr);
+      const double loss = objective.loss(rows_.data() + start, b,
+                                         derive_seed(noise, static_cast<std::uint64_t>(start)),
+                                         c.step, true, g ? sub_grad_.data() : nullptr);
       const double w = double(b) / double(chunk);
       total += w * loss;
       if (g) Eigen::Map<Vec<float>>(g, sub_grad_.size()) += static_cast<float>(w) * sub_grad_;

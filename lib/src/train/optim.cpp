@@ -6,7 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "innik/core/random.hpp"
+#include "innik/core/random_streams.hpp"
 
 namespace innik {
 
@@ -131,10 +131,6 @@ LrSchedule lr_schedule_from_name(const std::string& name) {
 
 namespace {
 
-// Streams of Adam's random draws: step t's latents come from stream
-// kAdamNoiseStream + t, apart from validation's and NLopt's.
-constexpr std::uint64_t kAdamNoiseStream = 3000000;
-
 std::int64_t parse_count(const OptimizerState& s, const char* key) {
   const auto it = s.values.find(key);
   if (it == s.values.end()) throw std::invalid_argument(std::string("adam state: lacks ") + key);
@@ -177,16 +173,16 @@ EpochOutcome AdamOptimizer::run_epoch(TrainingObjective& objective, const EpochC
   // continues on the same batches.
   order_.resize(static_cast<std::size_t>(N));
   std::iota(order_.begin(), order_.end(), 0);
-  Rng shuffle(derive_seed(c.seed, 1000 + static_cast<std::uint64_t>(c.epoch)));
-  for (Eigen::Index i = N - 1; i > 0; --i) {
-    std::swap(order_[i], order_[shuffle.uniform_int(static_cast<std::uint64_t>(i) + 1)]);
-  }
+  Rng order_rng(
+      stream_seed(c.seed, StreamDomain::kAdamShuffle, static_cast<std::uint64_t>(c.epoch)));
+  shuffle(order_rng, order_.data(), N);
   std::int64_t step = c.step;
   while (next_batch_ < batches) {
     grad_.setZero();
-    const double loss = objective.loss(&order_[next_batch_ * batch_], batch_,
-                                       kAdamNoiseStream + static_cast<std::uint64_t>(step), step,
-                                       false, grad_.data());
+    const double loss = objective.loss(
+        &order_[next_batch_ * batch_], batch_,
+        stream_seed(c.seed, StreamDomain::kAdamNoise, static_cast<std::uint64_t>(step)), step,
+        false, grad_.data());
     if (!std::isfinite(loss) || !grad_.allFinite()) {
       out.end = TrainTermination::kNonFinite;
       out.message = "loss or gradient became non-finite at step " + std::to_string(step) +

@@ -9,9 +9,12 @@
 #include <stdexcept>
 
 #include "core/safetensors.hpp"
+#include "nn/inn_config_json.hpp"
 #include "innik/core/file_error.hpp"
+#include "innik/core/random_streams.hpp"
 #include "innik/density/density.hpp"
-#include "innik/eval/metrics.hpp"
+#include "innik/nn/inn_batch.hpp"
+#include "innik/robot/ik_error.hpp"
 
 namespace innik {
 namespace {
@@ -83,15 +86,8 @@ struct Progress {
 // What a run trains: the network's shape and the data. A checkpoint only
 // resumes a run with the same context.
 std::string run_context(const Inn<float>& inn, const Robot& robot, const DataSplits& data) {
-  const InnConfig& c = inn.config();
   return nlohmann::json{
-      {"inn",
-       {{"dim", c.dim},
-        {"blocks", c.blocks},
-        {"hidden", c.hidden},
-        {"hidden_layers", c.hidden_layers},
-        {"clamp", c.clamp},
-        {"seed", c.seed}}},
+      {"inn", detail::inn_config_to_json(inn.config())},
       {"robot", robot.id()},
       {"data",
        {{"train", data.train.size()}, {"validation", data.validation.size()}, {"seed", data.seed}}}}
@@ -205,14 +201,15 @@ void read_checkpoint(const std::string& path, Inn<float>& inn,
 }
 
 // One batch's loss (and gradient when grad is not null) for either method.
-// Bidirectional training draws its N(0, I) latents from a stream fixed by
-// (seed, stream), so runs and resumed runs see the same noise.
+// Bidirectional training draws its N(0, I) latents from Rng(noise_seed), a
+// stream the caller derives (random_streams.hpp), so runs and resumed runs
+// see the same noise.
 class BatchLoss {
  public:
   BatchLoss(const Inn<float>& inn, const Robot& robot, const TrainOptions& o)
       : inn_(inn), robot_(robot), o_(o) {}
   LossParts operator()(const ConstRowMatRef<float>& theta, const ConstRowMatRef<float>& pose,
-                       std::uint64_t stream, double mmd_scale, bool exact, float* grad) {
+                       std::uint64_t noise_seed, double mmd_scale, bool exact, float* grad) {
     if (o_.method == TrainMethod::kExPost) {
       ExPostLossWeights w = o_.weights;
       w.cycle_through_latents = exact;
@@ -221,7 +218,7 @@ class BatchLoss {
     const Eigen::Index B = theta.rows();
     const int d = inn_.dim() - static_cast<int>(pose.cols());
     noise_.resize(B, d);
-    Rng rng(derive_seed(o_.seed, stream));
+    Rng rng(noise_seed);
     for (Eigen::Index i = 0; i < noise_.size(); ++i) noise_.data()[i] = float(rng.normal());
     const BidirectionalParts b = bidirectional_loss<float>(
         inn_, theta, pose, noise_, o_.bidirectional, mmd_scale, bidirectional_ws_, grad);
@@ -243,10 +240,6 @@ class BatchLoss {
   RowMat<float> noise_;
 };
 
-// Validation's latents: stream kValidationNoiseStream + row (the optimisers
-// use others: AdamOptimizer 3·10^6 + step, NloptOptimizer 2^41 + ...).
-constexpr std::uint64_t kValidationNoiseStream = 1ULL << 40;
-
 // The TrainingObjective the optimisers see: BatchLoss over gathered rows of
 // the training set (float copies: the network runs in float).
 class TrainLoss final : public TrainingObjective {
@@ -262,8 +255,8 @@ class TrainLoss final : public TrainingObjective {
         ramp_steps_(ramp_steps) {}
   Vec<float>& params() override { return inn_.params(); }
   Eigen::Index num_samples() const override { return theta_.rows(); }
-  double loss(const std::int64_t* rows, Eigen::Index count, std::uint64_t stream, std::int64_t step,
-              bool exact, float* grad) override {
+  double loss(const std::int64_t* rows, Eigen::Index count, std::uint64_t noise_seed,
+              std::int64_t step, bool exact, float* grad) override {
     if (batch_theta_.rows() != count) {
       batch_theta_.resize(count, n_);
       batch_pose_.resize(count, m_);
@@ -272,7 +265,8 @@ class TrainLoss final : public TrainingObjective {
       batch_theta_.row(r) = theta_.row(rows[r]);
       batch_pose_.row(r) = pose_.row(rows[r]);
     }
-    return loss_(batch_theta_, batch_pose_, stream, mmd_ramp(step, ramp_steps_), exact, grad).total;
+    return loss_(batch_theta_, batch_pose_, noise_seed, mmd_ramp(step, ramp_steps_), exact, grad)
+        .total;
   }
 
  private:
@@ -286,14 +280,15 @@ class TrainLoss final : public TrainingObjective {
 
 // Mean loss over the validation samples, in batches, at full MMD strength.
 LossParts validation_loss(BatchLoss& loss, const RowMat<float>& theta, const RowMat<float>& pose,
-                          int batch) {
+                          int batch, std::uint64_t seed) {
   LossParts sum;
   const Eigen::Index n = theta.rows();
   for (Eigen::Index start = 0; start < n; start += batch) {
     const Eigen::Index b = std::min<Eigen::Index>(batch, n - start);
     const LossParts p =
         loss(theta.middleRows(start, b), pose.middleRows(start, b),
-             kValidationNoiseStream + static_cast<std::uint64_t>(start), 1.0, false, nullptr);
+             stream_seed(seed, StreamDomain::kValidationNoise, static_cast<std::uint64_t>(start)),
+             1.0, false, nullptr);
     const double f = double(b) / double(n);
     sum.total += f * p.total;
     sum.supervised += f * p.supervised;
@@ -495,7 +490,8 @@ TrainSummary train(Inn<float>& inn, const Robot& robot, const DataSplits& data,
   Vec<float> last_good = inn.params();
 
   TrainSummary summary;
-  summary.initial_val_loss = validation_loss(batch_loss, val_theta, val_pose, options.batch).total;
+  summary.initial_val_loss =
+      validation_loss(batch_loss, val_theta, val_pose, options.batch, options.seed).total;
   auto last_checkpoint = Clock::now();
   auto save = [&] {
     if (options.checkpoint_path.empty()) return;
@@ -510,11 +506,12 @@ TrainSummary train(Inn<float>& inn, const Robot& robot, const DataSplits& data,
     r.epoch = epoch;
     r.step = p.step;
     r.train_loss = train_loss;
-    r.val_parts = validation_loss(batch_loss, val_theta, val_pose, options.batch);
+    r.val_parts = validation_loss(batch_loss, val_theta, val_pose, options.batch, options.seed);
     r.val_loss = r.val_parts.total;
-    r.val_rmse = validation_rmse(
-        inn, robot, data, val_rows,
-        derive_seed(options.seed, 5000 + static_cast<std::uint64_t>(p.epoch)), options.method);
+    r.val_rmse = validation_rmse(inn, robot, data, val_rows,
+                                 stream_seed(options.seed, StreamDomain::kValidationLatents,
+                                             static_cast<std::uint64_t>(p.epoch)),
+                                 options.method);
     r.lr = lr;
     r.seconds = p.seconds_before + since(t0);
     r.samples_per_second = double(samples) / std::max(1e-9, seconds);

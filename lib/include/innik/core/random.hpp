@@ -96,4 +96,15 @@ class Rng {
   bool has_spare_ = false;
 };
 
+// Fisher–Yates shuffle of v[0..size) in place, size - 1 draws of rng.
+template <typename T>
+void shuffle(Rng& rng, T* v, std::int64_t size) {
+  for (std::int64_t i = size - 1; i > 0; --i) {
+    const auto j = static_cast<std::int64_t>(rng.uniform_int(static_cast<std::uint64_t>(i) + 1));
+    T tmp = v[i];
+    v[i] = v[j];
+    v[j] = tmp;
+  }
+}
+
 }  // namespace innik

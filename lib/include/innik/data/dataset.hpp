@@ -2,7 +2,7 @@
 //
 // Generation is deterministic from a seed whatever the thread count: the
 // samples are cut into fixed chunks, and chunk c draws from its own stream
-// derive_seed(seed, c).
+// stream (seed, kDatasetChunk, c) of core/random_streams.hpp.
 #pragma once
 
 #include <cstdint>

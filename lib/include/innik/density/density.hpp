@@ -18,8 +18,8 @@
 
 #include <Eigen/Core>
 
+#include "innik/core/matrix.hpp"
 #include "innik/core/random.hpp"
-#include "innik/robot/kinematics.hpp"
 
 namespace innik {
 

@@ -53,7 +53,8 @@ struct GaussianMixtureFitOptions {
   int min_components = 1;
   int max_components = 10;
   // k-means++ initialisation (Arthur & Vassilvitskii 2007) draws from
-  // Rng(seed); the same data and seed give the same mixture.
+  // stream (seed, kMixtureInit) of random_streams.hpp; the same data and
+  // seed give the same mixture.
   std::uint64_t seed = 0;
 
   // False, with the reason in *why (when not null), naming the field.

@@ -29,8 +29,7 @@
 
 #include <Eigen/Core>
 
-#include "innik/nn/nn.hpp"
-#include "innik/robot/kinematics.hpp"
+#include "innik/core/matrix.hpp"
 
 namespace innik {
 

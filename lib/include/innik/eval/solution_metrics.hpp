@@ -39,8 +39,12 @@ double wrapped_distance(const Eigen::VectorXd& a, const Eigen::VectorXd& b);
 
 // ---------------------------------------------------------------- success
 
-// The thresholds `innik compare` reports (length unit): 1e-6 for a usable
-// solution, 1e-9 for one at the solvers' default tolerance.
+// "Success" is the metrics' name: a solution's error is within a threshold
+// (length unit), whatever the solver says. 1e-6 for a usable solution, 1e-9
+// for one at the solvers' default tolerance. "Converged" is the solvers'
+// name for error <= RefineOptions::tolerance (and within the limits):
+// is_converged() in solve/refine.hpp. The two are counted apart so that a
+// solver's own claim is checked against a threshold it does not choose.
 inline constexpr double kSuccessThreshold = 1e-6;
 inline constexpr double kStrictSuccessThreshold = 1e-9;
 

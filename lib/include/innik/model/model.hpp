@@ -6,7 +6,9 @@
 // with the `safetensors` package. docs/model-format.md lists every field.
 #pragma once
 
+#include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -20,31 +22,62 @@ namespace innik {
 // Current model file format version; files of a later version are refused.
 inline constexpr int kModelFormatVersion = 1;
 
-struct IkModel {
-  std::shared_ptr<const Robot> robot;       // the kinematics the INN learned
-  JointPrior prior = JointPrior::paper(2);  // where the training θ came from
-  // Weights and permutations (a tiny placeholder until trained or loaded).
-  Inn<float> inn{InnConfig{2, 1, 1, 0, 2.0, 0}};
-  std::unique_ptr<LatentDensity> density;  // ex-post q(z) (or q(z | x))
-  // How the model was made, as JSON text (innik never parses these to run
-  // the model; they are kept for people and for `innik eval`/`plot`):
-  std::string method = "expost";    // "expost", "expost-literal", "bidirectional", ...
-  std::string recipe_json = "{}";   // TrainOptions and dataset settings
-  std::string summary_json = "{}";  // TrainSummary (per-epoch history)
+// The settings that regenerate a model's dataset (data/dataset.hpp): eval,
+// compare and the golden test rebuild the test split from them, so they are
+// typed and checked on load, not text.
+struct DatasetRecipe {
+  std::int64_t samples = 0;     // total, all splits
+  std::int64_t validation = 0;  // of them, validation
+  std::int64_t test = 0;        // of them, test
+  std::uint64_t seed = 0;
+};
 
-  IkModel() = default;
-  IkModel(const IkModel& other);
-  IkModel& operator=(const IkModel& other);
+// How a model was made. method and dataset drive code (eval, compare); the
+// JSON texts are kept for people (innik never parses them to run a model).
+struct ModelProvenance {
+  std::string method = "unknown";     // "expost", "expost-literal", "bidirectional", ...
+  std::optional<DatasetRecipe> dataset;  // none: trained on data innik did not generate
+  std::string recipe_json = "{}";        // TrainOptions and the rest, as written by train
+  std::string summary_json = "{}";       // TrainSummary (per-epoch history)
+};
+
+// A trained model: robot, network, latent density and provenance. Immutable:
+// it is built whole (and checked) or not at all, has no setters and cannot
+// be assigned to, so a solver holding one never sees it change. Copies are
+// cheap and share the robot and density (both immutable).
+class IkModel {
+ public:
+  // Throws std::invalid_argument naming what is inconsistent: robot or
+  // density null, INN, prior and density sizes that do not fit the robot.
+  IkModel(std::shared_ptr<const Robot> robot, JointPrior prior, Inn<float> inn,
+          std::shared_ptr<const LatentDensity> density, ModelProvenance provenance);
+  IkModel(const IkModel&) = default;
   IkModel(IkModel&&) = default;
-  IkModel& operator=(IkModel&&) = default;
+  IkModel& operator=(const IkModel&) = delete;
+  IkModel& operator=(IkModel&&) = delete;
 
-  int dof() const { return inn.dim(); }
-  int pose_dim() const { return robot ? robot->pose_dim() : 0; }
+  // The same model with another latent density (refit); checked likewise.
+  IkModel with_density(std::shared_ptr<const LatentDensity> density,
+                       ModelProvenance provenance) const;
+
+  const Robot& robot() const { return *robot_; }
+  const std::shared_ptr<const Robot>& shared_robot() const { return robot_; }
+  const JointPrior& prior() const { return prior_; }  // where the training θ came from
+  const Inn<float>& inn() const { return inn_; }      // weights and permutations
+  const LatentDensity& density() const { return *density_; }  // ex-post q(z) (or q(z | x))
+  const ModelProvenance& provenance() const { return provenance_; }
+  const std::string& method() const { return provenance_.method; }
+
+  int dof() const { return inn_.dim(); }
+  int pose_dim() const { return robot_->pose_dim(); }
   int latent_dim() const { return dof() - pose_dim(); }
 
-  // Throws std::invalid_argument naming what is inconsistent (robot, prior,
-  // INN and density sizes).
-  void validate() const;
+ private:
+  std::shared_ptr<const Robot> robot_;
+  JointPrior prior_;
+  Inn<float> inn_;
+  std::shared_ptr<const LatentDensity> density_;
+  ModelProvenance provenance_;
 };
 
 // Writes the model atomically (temporary file, then rename). Throws

@@ -13,21 +13,10 @@
 
 #include <Eigen/Core>
 
+#include "innik/core/matrix.hpp"
 #include "innik/core/random.hpp"
 
 namespace innik {
-
-template <typename T>
-using RowMat = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-template <typename T>
-using Vec = Eigen::Matrix<T, Eigen::Dynamic, 1>;
-template <typename T>
-using RowMatRef = Eigen::Ref<RowMat<T>>;
-template <typename T>
-using ConstRowMatRef = Eigen::Ref<const RowMat<T>>;
-// Blocks convert to Refs only where T is not deduced from them.
-template <typename T>
-using NoDeduce = typename std::common_type<T>::type;
 
 // y = x W + b: W is in×out (row-major, at w_offset), b is out (at b_offset).
 struct DenseLayout {

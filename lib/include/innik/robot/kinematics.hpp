@@ -11,10 +11,9 @@
 
 #include <Eigen/Core>
 
-namespace innik {
+#include "innik/core/matrix.hpp"
 
-// Batches are matrices of row vectors: B configurations of n joints are B×n.
-using RowMatrixXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+namespace innik {
 
 // A serial robot seen from its end effector: θ (dof) -> pose (pose_dim).
 // Implementations are immutable after construction and safe to share between

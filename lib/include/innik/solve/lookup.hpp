@@ -55,8 +55,6 @@ class PoseLookup {
 };
 
 struct LookupOptions {
-  // Largest k one call accepts (as SolveOptions::kMaxSolutions).
-  static constexpr int kMaxSolutions = 100000;
   // Tolerance, iterations, backend, seed pull: the same options IkSolver uses,
   // so the two differ only in where seeds come from.
   RefineOptions refine;
@@ -84,7 +82,7 @@ class LookupSolver {
   // Solutions::seconds the whole call (lookup included). A target out of
   // reach is no error: its solutions come back converged = false.
   // Throws std::invalid_argument naming "pose" (wrong size, NaN or infinite)
-  // or "k" (k < 1, k > LookupOptions::kMaxSolutions or k > the table size).
+  // or "k" (k < 1, k > kMaxSolutions or k > the table size).
   Solutions solve(const Eigen::VectorXd& pose, int k) const;
 
   const Robot& robot() const { return *robot_; }

@@ -56,9 +56,8 @@ struct NewtonRun {
 // state, so one solver serves many threads.
 class NewtonRaphsonSolver {
  public:
-  // Upper bounds of solve()'s k, and of the robot sizes iterate() handles on
-  // the stack without allocating.
-  static constexpr int kMaxSolutions = 100000;
+  // Upper bounds of the robot sizes iterate() handles on the stack without
+  // allocating (solve()'s k: kMaxSolutions of solutions.hpp).
   static constexpr int kMaxDof = 64;
   static constexpr int kMaxPoseDim = 8;
 
@@ -69,8 +68,8 @@ class NewtonRaphsonSolver {
                       NewtonOptions options = {});
 
   // k solutions for pose (robot().pose_dim() values), one per random start
-  // θ0 ~ prior. The starts come from Rng(derive_seed(options.seed,
-  // hash of pose's bits)): the same seed and pose give the same solutions
+  // θ0 ~ prior. The starts come from stream (options.seed, kNewtonStarts,
+  // pose_hash) of random_streams.hpp: the same seed and pose give the same solutions
   // bit for bit, different poses get independent starts, and the first k
   // solutions of solve(pose, k + 1) are those of solve(pose, k).
   // Solution: seed = θ0, seed_error its error, joints/error the result,

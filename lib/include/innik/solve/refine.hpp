@@ -9,6 +9,7 @@
 
 #include "innik/robot/kinematics.hpp"
 #include "innik/robot/prior.hpp"
+#include "innik/solve/termination.hpp"
 
 namespace innik {
 
@@ -63,10 +64,6 @@ struct RefineOptions {
   // Whether the limits passed to refine() bound θ (see backend). When false
   // the limits are only reported on (RefineSummary::within_limits).
   bool use_limits = true;
-  // Fill RefineSummary's backend and termination strings. IkSolver turns it
-  // off: building the strings is the only allocation of a TinySolver
-  // refinement with 3–7 joints and a planar pose.
-  bool describe = true;
 
   // False, with the reason in *why (when not null), naming the field.
   bool is_valid(std::string* why) const;
@@ -76,14 +73,15 @@ struct RefineSummary {
   double initial_error = -1;  // ‖fk(seed) − pose‖ (length unit)
   double final_error = -1;    // ‖fk(θ*) − pose‖
   int iterations = -1;        // minimiser iterations, both stages together
-  // final_error <= tolerance, and within the limits when they are used.
+  // Converged: final_error <= RefineOptions::tolerance, and within the
+  // limits when they are used. (The metrics' "success" is a separate,
+  // looser threshold on the same error: eval/solution_metrics.hpp.)
   bool converged = false;
   // θ* within the limits passed (true when none were passed).
   bool within_limits = false;
-  std::string backend;      // "tiny" or "ceres": the backend that ran (empty
-                            // unless RefineOptions::describe)
-  std::string termination;  // why the minimiser stopped, in words (ditto)
-
+  RefineBackend backend = RefineBackend::kTinySolver;               // the backend that ran
+  RefineTermination termination = RefineTermination::kNotRun;       // the last stage's
+  RefineTermination pull_termination = RefineTermination::kNotRun;  // seed_pull > 0
   std::string brief_report() const;
 };
 
@@ -103,6 +101,12 @@ struct RefineSummary {
 // Thread-safe: no shared state.
 RefineSummary refine(const Robot& robot, const JointPrior* limits, const double* pose,
                      const double* seed, double* out, const RefineOptions& options);
+
+// The one rule for "converged" (refinement reached its target): error <=
+// options.tolerance, and within the limits when options.use_limits. The
+// metrics' "success" (eval/solution_metrics.hpp, kSuccessThreshold) is a
+// looser threshold on the same error, chosen for comparing solvers.
+bool is_converged(double error, bool within_limits, const RefineOptions& options);
 
 // "tiny" / "ceres".
 const char* refine_backend_name(RefineBackend backend);

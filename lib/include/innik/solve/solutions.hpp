@@ -6,7 +6,14 @@
 
 #include <Eigen/Core>
 
+#include "innik/solve/termination.hpp"
+
 namespace innik {
+
+// Largest k one solve call accepts, for every solver: k solutions of dof
+// values are allocated per call, so a limit keeps an absurd k an error
+// instead of running out of memory.
+inline constexpr int kMaxSolutions = 100000;
 
 // One solution for one target pose. Angles in rad, errors in the robot's
 // length unit (Euclidean end-effector distance ‖fk(θ) − pose‖).
@@ -16,9 +23,11 @@ struct Solution {
   double seed_error = -1;  // ‖fk(seed) − pose‖
   Eigen::VectorXd joints;  // θ*, the refined solution
   double error = -1;       // ‖fk(θ*) − pose‖
-  bool converged = false;  // error <= the solver's tolerance (and within limits)
-  int iterations = -1;     // refinement iterations
-  double seconds = -1;     // time spent on this solution (its refinement)
+  bool converged = false;  // error <= the solver's tolerance (and within limits):
+                           // is_converged() of refine.hpp
+  RefineTermination termination = RefineTermination::kNotRun;  // why it stopped
+  int iterations = -1;                                         // refinement iterations
+  double seconds = -1;  // time spent on this solution (its refinement)
 };
 
 struct Solutions {

@@ -17,10 +17,6 @@
 namespace innik {
 
 struct SolveOptions {
-  // Largest k one call accepts: k·dof floats of seeds are allocated per
-  // call, so a limit keeps an absurd k an error instead of an OOM.
-  static constexpr int kMaxSolutions = 100000;
-
   bool refine_seeds = true;  // false: the INN alone (solutions = seeds)
   RefineOptions refine;      // tolerance, iterations, backend, seed pull
   std::uint64_t seed = 0;    // latent draws; with the pose it fixes the result
@@ -67,13 +63,8 @@ class IkSolver {
   const SolveOptions& options() const { return options_; }
 
  private:
-  void check_pose(const Eigen::VectorXd& pose) const;
   std::shared_ptr<const IkModel> model_;
   SolveOptions options_;
 };
-
-// The random stream of one solve: derived from a seed and the pose's bits,
-// so each pose gets its own draws whatever the call order.
-std::uint64_t pose_stream_seed(std::uint64_t seed, const double* pose, int size);
 
 }  // namespace innik

@@ -39,6 +39,7 @@
 
 #include "innik/density/mmd.hpp"
 #include "innik/nn/inn.hpp"
+#include "innik/train/reconstruction.hpp"
 
 namespace innik {
 
@@ -87,7 +88,7 @@ struct BidirectionalWorkspace {
   RowMat<T> target;              // [x, ζ]: L_z target and L_x input
   RowMat<T> gen, d_gen;          // g⁻¹([x, ζ]) and dL/d of it
   RowMat<T> d_mmd;               // dMMD²/d sample
-  RowMat<T> rec_in, rec, d_rec;  // reconstruction pass
+  ReconstructionWorkspace<T> rec;  // reconstruction pass
 };
 
 // Evaluates the loss on a batch: theta (B×n, rad), pose (B×m) = f(θ), noise

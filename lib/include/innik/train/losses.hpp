@@ -22,6 +22,7 @@
 #pragma once
 
 #include "innik/nn/inn.hpp"
+#include "innik/train/reconstruction.hpp"
 #include "innik/robot/kinematics.hpp"
 
 namespace innik {
@@ -48,7 +49,8 @@ struct LossParts {
 template <typename T>
 struct ExPostLossWorkspace {
   typename Inn<T>::Workspace forward, inverse, cycle;
-  RowMat<T> out, d_out, recon_in, recon_out, d_recon, d_recon_in;
+  RowMat<T> out, d_out;
+  ReconstructionWorkspace<T> recon;
   RowMat<T> cycle_in, cycle_out, d_cycle, d_cycle_in;
   Vec<T> log_det, d_log_det;
 };

@@ -55,11 +55,12 @@ class TrainingObjective {
   // Mean loss over the `count` training rows listed in rows, at params();
   // when grad is not null, its gradient is added into grad (params().size()
   // values). Random draws of the loss (bidirectional training's latents) come
-  // from `stream`, so equal calls give equal values. step: the optimiser step
+  // from Rng(noise_seed), a stream of core/random_streams.hpp chosen by the
+  // optimiser, so equal calls give equal values. step: the optimiser step
   // over the whole run (for ramps). exact: the gradient of exactly the
   // returned value, without the stop-gradients minibatch recipes use (line
   // searches need it); where a method cannot give one, the same as false.
-  virtual double loss(const std::int64_t* rows, Eigen::Index count, std::uint64_t stream,
+  virtual double loss(const std::int64_t* rows, Eigen::Index count, std::uint64_t noise_seed,
                       std::int64_t step, bool exact, float* grad) = 0;
 };
 

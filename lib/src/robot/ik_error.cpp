@@ -1,0 +1,52 @@
+#include "innik/robot/ik_error.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace innik {
+namespace {
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return -1;
+  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[k];
+}
+
+}  // namespace
+
+IkErrorStats ik_error_stats(const Robot& robot, const RowMatrixXd& thetas,
+                            const RowMatrixXd& targets) {
+  const int m = robot.pose_dim();
+  if (thetas.cols() != robot.dof() || targets.cols() != m || thetas.rows() != targets.rows()) {
+    throw std::invalid_argument("thetas/targets: expected N×dof and N×pose_dim");
+  }
+  IkErrorStats s;
+  s.count = thetas.rows();
+  std::vector<double> err(s.count);
+  Eigen::VectorXd sq = Eigen::VectorXd::Zero(m);
+  std::vector<double> pose(m);
+  for (Eigen::Index i = 0; i < s.count; ++i) {
+    robot.evaluate(thetas.row(i).data(), pose.data(), nullptr);
+    double e2 = 0;
+    for (int c = 0; c < m; ++c) {
+      const double d = pose[c] - targets(i, c);
+      sq[c] += d * d;
+      e2 += d * d;
+    }
+    err[i] = std::sqrt(e2);
+  }
+  if (s.count == 0) return s;
+  s.rmse_per_coordinate = (sq / double(s.count)).cwiseSqrt();
+  s.rmse = std::sqrt(sq.sum() / double(s.count));
+  s.rmse_coordinate = s.rmse / std::sqrt(double(m));
+  s.max = *std::max_element(err.begin(), err.end());
+  s.median = quantile(err, 0.5);
+  s.p95 = quantile(std::move(err), 0.95);
+  return s;
+}
+
+}  // namespace innik

@@ -1,0 +1,32 @@
+#include "solve/checks.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace innik::detail {
+
+void check_pose(const Eigen::VectorXd& pose, Eigen::Index pose_dim) {
+  if (pose.size() != pose_dim) {
+    throw std::invalid_argument("pose: expected " + std::to_string(pose_dim) + " values, got " +
+                                std::to_string(pose.size()));
+  }
+  for (Eigen::Index i = 0; i < pose_dim; ++i) {
+    if (!std::isfinite(pose[i])) {
+      std::ostringstream msg;
+      msg << "pose[" << i << "]: must be finite, got " << pose[i];
+      throw std::invalid_argument(msg.str());
+    }
+  }
+}
+
+void check_k(std::int64_t k, std::int64_t max_k, const char* why_max) {
+  if (k < 1 || k > max_k) {
+    std::string msg = "k: must be in [1, " + std::to_string(max_k) + "]";
+    if (why_max) msg += std::string(" (") + why_max + ")";
+    throw std::invalid_argument(msg + ", got " + std::to_string(k));
+  }
+}
+
+}  // namespace innik::detail
