@@ -31,6 +31,10 @@ find_package(Ceres 2.1 REQUIRED)                       # libceres-dev
 find_package(NLopt 2.7 REQUIRED CONFIG                 # libnlopt-cxx-dev
   HINTS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx)
 find_package(nlohmann_json 3.10 REQUIRED)              # nlohmann-json3-dev
+find_package(urdfdom REQUIRED CONFIG)                  # liburdfdom-dev (URDF parsing)
+# KDL: forward kinematics and IK baselines to check and measure against; the
+# kinematics itself does not use it.
+find_package(orocos_kdl 1.4 REQUIRED CONFIG)           # liborocos-kdl-dev
 find_package(Threads REQUIRED)
 if(INNIK_OPENMP)
   find_package(OpenMP REQUIRED COMPONENTS CXX)

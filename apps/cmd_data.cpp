@@ -1,4 +1,5 @@
-// innik data: generate the paper's dataset for a planar arm and summarise it.
+// innik data: generate the paper's dataset for a planar arm, or the same
+// for a URDF chain (uniform within its limits by default), and summarise it.
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -7,12 +8,16 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "innik/data/dataset.hpp"
+#include "innik/robot/urdf.hpp"
 
 namespace innik::cli {
 namespace {
 
 struct DataArgs {
   int dof = 4;
+  std::string robot, base, tip;  // a URDF file and its chain
+  std::string prior;             // "uniform" or "gaussian"; empty: the robot's default
+  bool position_only = false;
   std::int64_t samples = std::int64_t{1} << 20;
   std::uint64_t seed = 0;
   int threads = 0;
@@ -27,10 +32,46 @@ nlohmann::json stats_json(const ColumnStats& s) {
   return {{"mean", vec(s.mean)}, {"std", vec(s.std)}, {"min", vec(s.min)}, {"max", vec(s.max)}};
 }
 
+std::shared_ptr<const Robot> data_robot(const DataArgs& args) {
+  if (args.robot.empty()) {
+    if (!args.base.empty() || !args.tip.empty() || args.position_only) {
+      throw std::invalid_argument("--base, --tip and --position-only need --robot FILE");
+    }
+    return std::make_shared<PlanarChain>(paper_arm(args.dof));
+  }
+  UrdfOptions options;
+  options.base = args.base;
+  options.tip = args.tip;
+  options.task = args.position_only ? PoseTask::kPosition : PoseTask::kFull;
+  return load_urdf(args.robot, options);
+}
+
+// Planar arms: the paper's N(0, 0.5²). URDF chains: uniform within the
+// limits, or the paper's Gaussian truncated to them.
+JointPrior data_prior(const DataArgs& args, const Robot& robot) {
+  const bool spatial = !args.robot.empty();
+  const std::string kind = args.prior.empty() ? (spatial ? "uniform" : "gaussian") : args.prior;
+  if (kind == "uniform") {
+    if (!spatial) throw std::invalid_argument("--prior uniform: needs --robot (a URDF chain)");
+    return JointPrior::uniform(robot.lower_limits(), robot.upper_limits());
+  }
+  const int n = robot.dof();
+  return JointPrior(Eigen::VectorXd::Zero(n), Eigen::VectorXd::Constant(n, 0.5),
+                    robot.lower_limits(), robot.upper_limits());
+}
+
+std::vector<std::string> pose_names(const Robot& robot) {
+  if (robot.pose_dim() == 2) return {"x", "y"};
+  if (robot.pose_dim() == 3) return {"x", "y", "z"};
+  return {"x", "y", "z", "qw", "qx", "qy", "qz"};
+}
+
 void run_data(const DataArgs& args) {
   if (!args.out.empty()) check_output_path("--out", args.out);
-  const PlanarChain arm = paper_arm(args.dof);
-  const JointPrior prior = JointPrior::paper(args.dof);
+  const std::shared_ptr<const Robot> robot = data_robot(args);
+  const Robot& arm = *robot;
+  const JointPrior prior = data_prior(args, arm);
+  const int dof = arm.dof();
   DatasetOptions options;
   options.samples = args.samples;
   options.seed = args.seed;
@@ -43,13 +84,26 @@ void run_data(const DataArgs& args) {
 
   const ColumnStats joints = column_stats(data.train.theta);
   const ColumnStats poses = column_stats(data.train.pose);
-  const Eigen::VectorXd radius = data.train.pose.rowwise().norm();
+  const Eigen::VectorXd radius =
+      data.train.pose.leftCols(std::min(3, arm.pose_dim())).rowwise().norm();
+  const bool uniform = prior.kind() == PriorKind::kUniform;
+  auto vec = [](const Eigen::VectorXd& v) {
+    return std::vector<double>(v.data(), v.data() + v.size());
+  };
+  nlohmann::json prior_json = {{"mean", 0.0}, {"std", 0.5}};
+  if (uniform) {
+    prior_json = {
+        {"kind", "uniform"}, {"lower", vec(prior.lower())}, {"upper", vec(prior.upper())}};
+  } else if (prior.has_limits()) {
+    prior_json["lower"] = vec(prior.lower());
+    prior_json["upper"] = vec(prior.upper());
+  }
   if (args.json) {
     nlohmann::json j = {
         {"robot", arm.id()},
-        {"dof", args.dof},
+        {"dof", dof},
         {"seed", args.seed},
-        {"prior", {{"mean", 0.0}, {"std", 0.5}}},
+        {"prior", prior_json},
         {"train", data.train.size()},
         {"validation", data.validation.size()},
         {"test", data.test.size()},
@@ -60,28 +114,34 @@ void run_data(const DataArgs& args) {
         {"mean_radius", radius.mean()},
         {"max_radius", radius.maxCoeff()},
     };
+    if (!args.robot.empty()) j["urdf"] = args.robot;
     if (!args.out.empty()) j["out"] = args.out;
     std::cout << j.dump(2) << "\n";
     return;
   }
   std::printf("robot        %s (reach %.3g)\n", arm.id().c_str(), arm.reach());
-  std::printf("prior        theta_j ~ N(0, 0.5^2), seed %llu\n",
+  if (!args.robot.empty()) std::printf("urdf         %s (%d joints)\n", args.robot.c_str(), dof);
+  std::printf("prior        theta_j ~ %s, seed %llu\n",
+              uniform              ? "U(lower_j, upper_j)"
+              : prior.has_limits() ? "N(0, 0.5^2) within the limits"
+                                   : "N(0, 0.5^2)",
               static_cast<unsigned long long>(args.seed));
   std::printf("splits       train %lld, validation %lld, test %lld (%.3f s)\n",
               static_cast<long long>(data.train.size()),
               static_cast<long long>(data.validation.size()),
               static_cast<long long>(data.test.size()), seconds);
   std::printf("%-12s %10s %10s %10s %10s\n", "train", "mean", "std", "min", "max");
-  for (int j = 0; j < args.dof; ++j) {
+  for (int j = 0; j < dof; ++j) {
     std::printf("theta_%-6d %10.4f %10.4f %10.4f %10.4f\n", j + 1, joints.mean[j], joints.std[j],
                 joints.min[j], joints.max[j]);
   }
-  const char* names[] = {"x", "y"};
-  for (int c = 0; c < 2; ++c) {
-    std::printf("%-12s %10.4f %10.4f %10.4f %10.4f\n", names[c], poses.mean[c], poses.std[c],
-                poses.min[c], poses.max[c]);
+  const std::vector<std::string> names = pose_names(arm);
+  for (int c = 0; c < arm.pose_dim(); ++c) {
+    std::printf("%-12s %10.4f %10.4f %10.4f %10.4f\n", names[c].c_str(), poses.mean[c],
+                poses.std[c], poses.min[c], poses.max[c]);
   }
-  std::printf("|pose|       mean %.4f, max %.4f\n", radius.mean(), radius.maxCoeff());
+  std::printf("%s mean %.4f, max %.4f\n", arm.pose_dim() == 2 ? "|pose|      " : "|position|  ",
+              radius.mean(), radius.maxCoeff());
   if (!args.out.empty()) std::printf("wrote        %s\n", args.out.c_str());
 }
 
@@ -90,9 +150,23 @@ void run_data(const DataArgs& args) {
 void add_data_command(CLI::App& app) {
   auto args = std::make_shared<DataArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "data", "Generate the paper's dataset for a planar arm and print its statistics");
-  cmd->add_option("--dof", args->dof, "Joints of the paper's planar arm (4, 5, 6; any >= 2)")
-      ->check(CLI::Range(2, 64));
+      "data",
+      "Generate the paper's dataset for a planar arm or a URDF chain and print its statistics");
+  CLI::Option* dof =
+      cmd->add_option("--dof", args->dof, "Joints of the paper's planar arm (4, 5, 6; any >= 2)")
+          ->check(CLI::Range(2, 64));
+  cmd->add_option("--robot", args->robot,
+                  "A URDF file: data for its serial chain instead of the paper's planar arm")
+      ->excludes(dof);
+  cmd->add_option("--base", args->base, "With --robot: the chain's base link (default: the root)");
+  cmd->add_option("--tip", args->tip,
+                  "With --robot: the chain's tip link (default: the end of the only chain)");
+  cmd->add_flag("--position-only", args->position_only,
+                "With --robot: poses are the tip's position (x, y, z) only");
+  cmd->add_option("--prior", args->prior,
+                  "Joint prior: uniform (within the limits; default with --robot) or gaussian "
+                  "(the paper's N(0, 0.5^2), truncated to the limits)")
+      ->check(CLI::IsMember({"uniform", "gaussian"}));
   cmd->add_option("--samples", args->samples,
                   "Total samples (10^4 validation and 10^4 test are set aside)")
       ->check(CLI::Range(std::int64_t{20003}, std::int64_t{1} << 31));

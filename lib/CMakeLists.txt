@@ -10,8 +10,12 @@ add_library(innik
   src/eval/solution_metrics.cpp
   src/model/model.cpp
   src/nn/inn.cpp
+  src/robot/kdl_chain.cpp
   src/robot/kinematics.cpp
+  src/robot/pose_target.cpp
   src/robot/prior.cpp
+  src/robot/spatial_chain.cpp
+  src/robot/urdf.cpp
   src/solve/lookup.cpp
   src/solve/newton.cpp
   src/solve/refine.cpp
@@ -32,10 +36,13 @@ target_include_directories(innik PUBLIC
 # Private headers live beside the sources: #include "core/safetensors.hpp".
 target_include_directories(innik PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_options(innik PRIVATE -Wall -Wextra)
-# Public headers use Eigen only; Ceres, NLopt and JSON stay behind the .cpp.
+# Public headers use Eigen only; Ceres, NLopt, JSON, urdfdom and KDL stay
+# behind the .cpp.
 target_link_libraries(innik
   PUBLIC Eigen3::Eigen Threads::Threads
-  PRIVATE Ceres::ceres NLopt::nlopt_cxx nlohmann_json::nlohmann_json)
+  PRIVATE Ceres::ceres NLopt::nlopt_cxx nlohmann_json::nlohmann_json urdfdom::urdfdom_model
+    ${orocos_kdl_LIBRARIES})
+target_include_directories(innik PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 if(INNIK_OPENMP)
   target_link_libraries(innik PUBLIC OpenMP::OpenMP_CXX)
 endif()

@@ -18,6 +18,12 @@ endfunction()
 
 innik_add_test(robot/kinematics)
 innik_add_test(robot/prior)
+innik_add_test(robot/spatial_chain)
+# KDL is the oracle the spatial kinematics is checked against.
+target_link_libraries(innik_spatial_chain_test PRIVATE ${orocos_kdl_LIBRARIES})
+target_include_directories(innik_spatial_chain_test PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+innik_add_test(robot/urdf)
+innik_add_test(robot/pose_target)
 innik_add_test(data/dataset)
 innik_add_test(core/safetensors)
 innik_add_test(density/density)

@@ -23,6 +23,7 @@
 #include "innik/core/file_error.hpp"
 #include "innik/core/version.hpp"
 #include "innik/density/gaussian_mixture.hpp"
+#include "innik/robot/urdf.hpp"
 
 namespace innik {
 namespace {
@@ -358,6 +359,39 @@ TEST(ModelFile, LayoutAndMetadata) {
   const auto& gaussian = dynamic_cast<const Gaussian&>(*model.density);
   EXPECT_EQ(cov[1], gaussian.covariance()(0, 1));
   EXPECT_NE(cov[1], 0.0) << "the test covariance should be non-diagonal";
+}
+
+TEST(ModelFile, UrdfModelNeedsItsOwnUrdf) {
+  // Position-only Panda: 7 joints, 3-D poses, 4 latent dimensions.
+  UrdfOptions options;
+  options.task = PoseTask::kPosition;
+  const std::string panda = std::string(INNIK_SOURCE_DIR) + "/robots/panda.urdf";
+  const std::shared_ptr<const Robot> chain = load_urdf(panda, options);
+  IkModel model = make_model(7, DensityKind::kGaussian);
+  model.robot = chain;
+  model.density = std::make_unique<StandardNormal>(4);
+  model.prior = JointPrior::uniform(chain->lower_limits(), chain->upper_limits());
+  const std::string bytes = encode_model(model);
+
+  const IkModel loaded = decode_model(bytes, kPath, chain);
+  EXPECT_EQ(loaded.robot->id(), chain->id());
+  EXPECT_EQ(loaded.prior.kind(), PriorKind::kUniform);
+  EXPECT_EQ(loaded.prior.lower(), model.prior.lower());
+  EXPECT_EQ(loaded.prior.mean(), model.prior.mean());
+  // Without the URDF the id cannot be rebuilt; with another URDF, another
+  // task or another tip it is refused.
+  EXPECT_THAT([&] { decode_model(bytes, kPath); },
+              ::testing::ThrowsMessage<FileError>(::testing::HasSubstr("needs its URDF file")));
+  const std::shared_ptr<const Robot> iiwa =
+      load_urdf(std::string(INNIK_SOURCE_DIR) + "/robots/iiwa7.urdf", options);
+  const std::shared_ptr<const Robot> full = load_urdf(panda);
+  options.tip = "panda_link7";
+  const std::shared_ptr<const Robot> shorter = load_urdf(panda, options);
+  for (const auto& other : {iiwa, full, shorter}) {
+    EXPECT_THAT(
+        [&] { decode_model(bytes, kPath, other); },
+        ::testing::ThrowsMessage<FileError>(::testing::HasSubstr("not for the given robot")));
+  }
 }
 
 TEST(ModelFile, SaveReplacesAnExistingFile) {

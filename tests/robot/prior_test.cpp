@@ -97,5 +97,47 @@ TEST(JointPrior, RejectsBadArguments) {
   expect_invalid([] { JointPrior::paper(0); }, "dof");
 }
 
+TEST(JointPrior, UniformFillsTheLimitsWithUniformMoments) {
+  // Panda-like limits, one continuous joint (a full turn is sampled), one
+  // one-sided limit (a full turn below it).
+  const JointPrior p = JointPrior::uniform(vec({-2.8973, -3.0718, -INFINITY, -INFINITY}),
+                                           vec({2.8973, -0.0698, INFINITY, 1.0}));
+  EXPECT_EQ(p.kind(), PriorKind::kUniform);
+  EXPECT_TRUE(p.has_limits());
+  EXPECT_TRUE(std::isinf(p.lower()[2]));
+  const double lo[] = {-2.8973, -3.0718, -M_PI, 1.0 - 2 * M_PI};
+  const double hi[] = {2.8973, -0.0698, M_PI, 1.0};
+  Rng rng(11);
+  const int n = 200000;
+  Eigen::Vector4d sum = Eigen::Vector4d::Zero(), sum2 = Eigen::Vector4d::Zero();
+  double theta[4];
+  for (int i = 0; i < n; ++i) {
+    p.sample(rng, theta);
+    ASSERT_TRUE(p.within_limits(theta));
+    for (int j = 0; j < 4; ++j) {
+      ASSERT_GE(theta[j], lo[j]);
+      ASSERT_LE(theta[j], hi[j]);
+      sum[j] += theta[j];
+      sum2[j] += theta[j] * theta[j];
+    }
+  }
+  for (int j = 0; j < 4; ++j) {
+    const double width = hi[j] - lo[j], mean = 0.5 * (lo[j] + hi[j]);
+    const double var = width * width / 12;
+    EXPECT_NEAR(p.mean()[j], mean, 1e-15);
+    EXPECT_NEAR(p.std()[j], std::sqrt(var), 1e-15);
+    // Mean within 5 standard errors; variance within 2 %.
+    EXPECT_NEAR(sum[j] / n, mean, 5 * std::sqrt(var / n)) << "joint " << j;
+    EXPECT_NEAR(sum2[j] / n - (sum[j] / n) * (sum[j] / n), var, 0.02 * var) << "joint " << j;
+  }
+}
+
+TEST(JointPrior, UniformRejectsEmptyIntervals) {
+  expect_invalid([] { JointPrior::uniform(vec({0.0}), vec({0.0})); }, "lower[0]");
+  expect_invalid([] { JointPrior::uniform(vec({0.0, 1.0}), vec({1.0, 0.5})); }, "lower[1]");
+  expect_invalid([] { JointPrior::uniform(vec({NAN}), vec({1.0})); }, "lower/upper[0]");
+  expect_invalid([] { JointPrior::uniform(vec({0.0}), vec({1.0, 2.0})); }, "upper");
+}
+
 }  // namespace
 }  // namespace innik

@@ -15,6 +15,7 @@
 
 #include "innik/data/dataset.hpp"
 #include "innik/model/model.hpp"
+#include "innik/robot/urdf.hpp"
 #include "innik/solve/solver.hpp"
 #include "innik/train/bidirectional.hpp"
 #include "innik/train/losses.hpp"
@@ -183,6 +184,25 @@ TEST(NoAlloc, WarmTrainingStepAllocatesNothing) {
   };
   step();
   EXPECT_EQ(allocations_in(step), 0) << "bidirectional";
+}
+
+TEST(NoAlloc, SpatialChainEvaluateAndPoseErrorAllocateNothing) {
+  SKIP_WITHOUT_COUNTING();
+  for (PoseTask task : {PoseTask::kFull, PoseTask::kPosition}) {
+    UrdfOptions options;
+    options.task = task;
+    const auto chain = load_urdf(std::string(INNIK_SOURCE_DIR) + "/robots/panda.urdf", options);
+    const double theta[7] = {0.1, -0.4, 0.3, -1.9, 0.2, 1.5, -0.6};
+    const double target[7] = {0.4, 0.1, 0.5, 0.0, 1.0, 0.0, 0.0};
+    double pose[7], e[6], J[7 * 7];
+    const long n = allocations_in([&] {
+      chain->evaluate(theta, pose, J);
+      chain->evaluate(theta, pose, nullptr);
+      chain->pose_error(theta, target, e, J);
+      chain->pose_error(theta, target, e, nullptr);
+    });
+    EXPECT_EQ(n, 0);
+  }
 }
 
 }  // namespace

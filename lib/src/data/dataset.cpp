@@ -86,7 +86,7 @@ Eigen::VectorXd get_vector(Reader& r, int n, const char* what) {
 }
 
 bool same_prior(const JointPrior& a, const JointPrior& b) {
-  return a.dof() == b.dof() && a.mean() == b.mean() && a.std() == b.std() &&
+  return a.kind() == b.kind() && a.dof() == b.dof() && a.mean() == b.mean() && a.std() == b.std() &&
          a.lower() == b.lower() && a.upper() == b.upper();
 }
 

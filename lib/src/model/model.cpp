@@ -269,10 +269,17 @@ class Decoder {
     }
   }
 
-  std::shared_ptr<const Robot> robot() const {
-    std::shared_ptr<const Robot> robot;
+  // given: the robot the caller loaded (a URDF chain, whose id holds only
+  // the file's hash); it must be the one the model names.
+  std::shared_ptr<const Robot> robot(std::shared_ptr<const Robot> given) const {
+    std::shared_ptr<const Robot> robot = std::move(given);
+    if (robot && robot->id() != meta("robot")) {
+      throw fail("metadata \"robot\": the model is for " + quote(meta("robot")) +
+                 ", not for the given robot " + quote(robot->id()) +
+                 " (another URDF file, chain or task)");
+    }
     try {
-      robot = robot_from_id(meta("robot"));
+      if (!robot) robot = robot_from_id(meta("robot"));
     } catch (const std::invalid_argument& e) {
       throw fail(std::string("metadata \"robot\": ") + e.what());
     }
@@ -431,7 +438,14 @@ class Decoder {
     Eigen::VectorXd std = f64("prior.std", {n});
     Eigen::VectorXd lower = limits("prior.lower", n);
     Eigen::VectorXd upper = limits("prior.upper", n);
+    const auto kind = file_.metadata.find("prior");  // optional: absent = Gaussian
+    if (kind != file_.metadata.end() && kind->second != "uniform" && kind->second != "gaussian") {
+      throw fail("metadata \"prior\": unknown kind " + quote(kind->second));
+    }
     try {
+      if (kind != file_.metadata.end() && kind->second == "uniform") {
+        return JointPrior::uniform(std::move(lower), std::move(upper));
+      }
       return JointPrior(std::move(mean), std::move(std), std::move(lower), std::move(upper));
     } catch (const std::invalid_argument& e) {
       throw fail(std::string("prior: ") + e.what());
@@ -562,11 +576,12 @@ class Decoder {
   const std::string& path_;
 };
 
-IkModel decode_checked(std::string_view bytes, const std::string& path) {
+IkModel decode_checked(std::string_view bytes, const std::string& path,
+                       std::shared_ptr<const Robot> given_robot) {
   const TensorFile file = detail::decode_safetensors(bytes, path);
   const Decoder decoder(file, path);
   decoder.check_format();
-  std::shared_ptr<const Robot> robot = decoder.robot();
+  std::shared_ptr<const Robot> robot = decoder.robot(std::move(given_robot));
   const int n = robot->dof(), m = robot->pose_dim();
   const InnConfig config = decoder.inn_config(n);
   const DensityKind kind = decoder.density_kind();
@@ -762,6 +777,7 @@ std::string encode_model(const IkModel& model) {
   meta["robot"] = model.robot->id();
   meta["dof"] = std::to_string(model.robot->dof());
   meta["pose_dim"] = std::to_string(model.robot->pose_dim());
+  if (model.prior.kind() == PriorKind::kUniform) meta["prior"] = "uniform";
   meta["inn"] = inn_json.dump();
   meta["density"] = density_kind_name(model.density->kind());
   meta["method"] = model.method;
@@ -775,9 +791,10 @@ void save_model(const std::string& path, const IkModel& model) {
   detail::write_file_atomically(path, encode_model(model));
 }
 
-IkModel decode_model(std::string_view bytes, const std::string& path_for_errors) {
+IkModel decode_model(std::string_view bytes, const std::string& path_for_errors,
+                     std::shared_ptr<const Robot> robot) {
   try {
-    return decode_checked(bytes, path_for_errors);
+    return decode_checked(bytes, path_for_errors, std::move(robot));
   } catch (const FileError&) {
     throw;
   } catch (const json::exception& e) {
@@ -788,8 +805,8 @@ IkModel decode_model(std::string_view bytes, const std::string& path_for_errors)
   }
 }
 
-IkModel load_model(const std::string& path) {
-  return decode_model(detail::read_whole_file(path), path);
+IkModel load_model(const std::string& path, std::shared_ptr<const Robot> robot) {
+  return decode_model(detail::read_whole_file(path), path, std::move(robot));
 }
 
 }  // namespace innik

@@ -1,6 +1,7 @@
 #include "innik/robot/kinematics.hpp"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -40,6 +41,21 @@ RowMatrixXd Robot::forward_batch(const RowMatrixXd& thetas) const {
     evaluate(thetas.row(i).data(), poses.row(i).data(), nullptr);
   }
   return poses;
+}
+
+void Robot::pose_error(const double* theta, const double* target, double* e,
+                       double* J_e_theta) const {
+  // error_dim == pose_dim here: e holds the pose, then the difference.
+  evaluate(theta, e, J_e_theta);
+  for (int i = 0; i < pose_dim(); ++i) e[i] -= target[i];
+}
+
+Eigen::VectorXd Robot::lower_limits() const {
+  return Eigen::VectorXd::Constant(dof(), -std::numeric_limits<double>::infinity());
+}
+
+Eigen::VectorXd Robot::upper_limits() const {
+  return Eigen::VectorXd::Constant(dof(), std::numeric_limits<double>::infinity());
 }
 
 PlanarChain::PlanarChain(std::vector<double> link_lengths) : lengths_(std::move(link_lengths)) {
@@ -128,6 +144,10 @@ std::unique_ptr<Robot> robot_from_id(const std::string& id) {
       }
     }
     return std::make_unique<PlanarChain>(std::move(lengths));
+  }
+  if (id.compare(0, 5, "urdf[") == 0) {
+    throw std::invalid_argument("robot id: '" + id +
+                                "' is a URDF chain; it needs its URDF file (load_urdf, --robot)");
   }
   throw std::invalid_argument("robot id: unknown robot '" + id + "' (expected planar[l1,...,ln])");
 }

@@ -87,6 +87,37 @@ JointPrior JointPrior::paper(int dof, double std) {
   return JointPrior(Eigen::VectorXd::Zero(dof), Eigen::VectorXd::Constant(dof, std));
 }
 
+JointPrior JointPrior::uniform(Eigen::VectorXd lower, Eigen::VectorXd upper) {
+  const Eigen::Index n = lower.size();
+  if (n < 1) throw std::invalid_argument("lower: the prior needs >= 1 joint");
+  check_size(upper, n, "upper");
+  Eigen::VectorXd lo(n), hi(n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    if (std::isnan(lower[j]) || std::isnan(upper[j])) {
+      throw std::invalid_argument("lower/upper[" + std::to_string(j) + "]: must not be NaN");
+    }
+    if (!(lower[j] < upper[j])) {
+      std::ostringstream msg;
+      msg << "lower[" << j << "]: " << lower[j] << " is not below upper[" << j << "] " << upper[j]
+          << " (a uniform prior needs an interval)";
+      throw std::invalid_argument(msg.str());
+    }
+    const bool lo_finite = std::isfinite(lower[j]), hi_finite = std::isfinite(upper[j]);
+    lo[j] = lo_finite ? lower[j] : (hi_finite ? upper[j] - 2 * M_PI : -M_PI);
+    hi[j] = hi_finite ? upper[j] : lo[j] + 2 * M_PI;
+  }
+  const Eigen::VectorXd mean = 0.5 * (lo + hi);
+  const Eigen::VectorXd std = (hi - lo) / std::sqrt(12.0);
+  JointPrior prior(mean, std);  // validates mean and std
+  prior.lower_ = std::move(lower);
+  prior.upper_ = std::move(upper);
+  prior.has_limits_ = (prior.lower_.array().isFinite() || prior.upper_.array().isFinite()).any();
+  prior.kind_ = PriorKind::kUniform;
+  prior.sample_lower_ = std::move(lo);
+  prior.sample_upper_ = std::move(hi);
+  return prior;
+}
+
 void JointPrior::validate() const {
   const Eigen::Index n = mean_.size();
   if (n < 1) throw std::invalid_argument("mean: the prior needs >= 1 joint");
@@ -118,6 +149,13 @@ bool JointPrior::within_limits(const double* theta) const {
 }
 
 void JointPrior::sample(Rng& rng, double* theta) const {
+  if (kind_ == PriorKind::kUniform) {
+    for (Eigen::Index j = 0; j < mean_.size(); ++j) {
+      const double lo = sample_lower_[j], hi = sample_upper_[j];
+      theta[j] = std::min(lo + (hi - lo) * rng.uniform(), hi);
+    }
+    return;
+  }
   for (Eigen::Index j = 0; j < mean_.size(); ++j) {
     if (std::isfinite(lower_[j]) || std::isfinite(upper_[j])) {
       const double p = cdf_lower_[j] + (cdf_upper_[j] - cdf_lower_[j]) *

@@ -56,11 +56,15 @@ void save_model(const std::string& path, const IkModel& model);
 // shapes consistent, dtypes known, values finite, metadata complete and of a
 // known format version, robot, prior, INN and density consistent. Throws
 // FileError naming the file and what is wrong; never crashes on bad input.
-IkModel load_model(const std::string& path);
+// robot: the robot to use instead of rebuilding it from the file's id (a
+// URDF chain cannot be rebuilt: its id holds the URDF's hash); its id()
+// must equal the file's, so a model is refused with another URDF.
+IkModel load_model(const std::string& path, std::shared_ptr<const Robot> robot = nullptr);
 
 // The same from bytes in memory (fuzzing, tests); path_for_errors names the
 // source in messages.
-IkModel decode_model(std::string_view bytes, const std::string& path_for_errors);
+IkModel decode_model(std::string_view bytes, const std::string& path_for_errors,
+                     std::shared_ptr<const Robot> robot = nullptr);
 std::string encode_model(const IkModel& model);
 
 }  // namespace innik

@@ -48,6 +48,21 @@ class Robot {
   // checks and error messages).
   virtual double reach() const = 0;
 
+  // Size of the pose error the solvers minimise: pose_dim() for planar arms,
+  // 6 for a full spatial pose, 3 for position-only.
+  virtual int error_dim() const { return pose_dim(); }
+  // e(θ; target) (error_dim values) and optionally J = de/dθ (row-major
+  // error_dim × dof; may be null). target has pose_dim values. Default:
+  // evaluate(θ) − target. SpatialChain:
+  // [p − p*; log(R*ᵀR)] (m, rad), each part scaled by the chain's weights.
+  // Pointers must not alias. Never allocates; thread-safe.
+  virtual void pose_error(const double* theta, const double* target, double* e,
+                          double* J_e_theta) const;
+  // Joint limits (dof values each, rad or m; ±infinity where unbounded).
+  // Default: unbounded.
+  virtual Eigen::VectorXd lower_limits() const;
+  virtual Eigen::VectorXd upper_limits() const;
+
  protected:
   void check_theta(const Eigen::VectorXd& theta, const char* arg) const;
 };
@@ -77,7 +92,9 @@ class PlanarChain final : public Robot {
 PlanarChain paper_arm(int dof);
 
 // Rebuilds a robot from its id() string; throws std::invalid_argument when
-// the id is not one innik knows.
+// the id is not one innik knows. Spatial chains ("urdf[...]") cannot be
+// rebuilt from their id alone (it holds the URDF's hash, not its content):
+// their ids are refused here with a message saying the URDF is needed.
 std::unique_ptr<Robot> robot_from_id(const std::string& id);
 
 }  // namespace innik

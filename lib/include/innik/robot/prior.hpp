@@ -1,6 +1,8 @@
 // The joint prior: where training data and Newton–Raphson seeds come from.
 //
-// Per-joint Gaussian N(mean_j, std_j²), independent across joints. The paper
+// Two kinds, independent across joints. kUniform: uniform within the joint
+// limits, the default for spatial chains (the convention of IKFlow and
+// TRAC-IK's benchmark). kGaussian: per-joint N(mean_j, std_j²). The paper
 // writes the prior as N(0, 0.5); we read 0.5 as the standard deviation, as
 // Ardizzone et al. 2019 did for their arm (σ = 1/2). Optional per-joint
 // limits truncate the Gaussian (sampling never leaves them) and become
@@ -12,6 +14,8 @@
 #include "innik/core/random.hpp"
 
 namespace innik {
+
+enum class PriorKind { kGaussian, kUniform };
 
 class JointPrior {
  public:
@@ -25,6 +29,15 @@ class JointPrior {
 
   // The paper's prior for an n-joint arm: mean 0, std 0.5, no limits.
   static JointPrior paper(int dof, double std = 0.5);
+  // Uniform within [lower, upper] (rad or m), e.g. a robot's
+  // lower_limits()/upper_limits(). An unbounded side samples one full turn
+  // from the other ([−π, π] when both are unbounded; the limits stay
+  // infinite). mean() and std() are those of the sampled interval. Throws
+  // std::invalid_argument naming lower/upper when sizes differ, a value is
+  // NaN, or lower >= upper.
+  static JointPrior uniform(Eigen::VectorXd lower, Eigen::VectorXd upper);
+  // The default prior of a spatial chain: uniform within its limits.
+  PriorKind kind() const { return kind_; }
 
   int dof() const { return static_cast<int>(mean_.size()); }
   const Eigen::VectorXd& mean() const { return mean_; }
@@ -35,8 +48,9 @@ class JointPrior {
   // True when theta (dof) is within the limits.
   bool within_limits(const double* theta) const;
 
-  // Draws one joint vector into theta (dof values). Truncated joints use
-  // inverse-CDF sampling, so each draw consumes a fixed number of uniforms.
+  // Draws one joint vector into theta (dof values). Truncated Gaussian
+  // joints use inverse-CDF sampling, so each draw consumes a fixed number of
+  // uniforms; uniform joints use one uniform each.
   void sample(Rng& rng, double* theta) const;
 
  private:
@@ -45,6 +59,9 @@ class JointPrior {
   // Standard-normal CDF of the limits, per joint (0 and 1 when unlimited).
   Eigen::VectorXd cdf_lower_, cdf_upper_;
   bool has_limits_ = false;
+  PriorKind kind_ = PriorKind::kGaussian;
+  // kUniform: the sampled interval per joint (finite).
+  Eigen::VectorXd sample_lower_, sample_upper_;
 };
 
 }  // namespace innik

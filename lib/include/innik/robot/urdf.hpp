@@ -1,0 +1,45 @@
+// Serial chains from URDF files (parsed with urdfdom, which stays behind the
+// .cpp).
+//
+// Supported: revolute, continuous (unbounded revolute) and prismatic joints,
+// and fixed joints, which fold into the neighbouring link transforms. The
+// chain runs from a base link to a tip link; limits come from <limit>.
+// Refused: mimic, floating and planar joints on the chain, a tree that
+// branches when no tip is chosen, and a chain with no movable joint.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include "innik/robot/spatial_chain.hpp"
+
+namespace innik {
+
+struct UrdfOptions {
+  // Link the chain starts at; empty: the URDF's root link.
+  std::string base;
+  // Link the chain ends at; empty: the end of the only chain below base
+  // (refused when the tree branches there).
+  std::string tip;
+  PoseTask task = PoseTask::kFull;
+  PoseWeights weights;
+};
+
+// Reads and parses the file. The chain's id() is
+// "urdf[<hash>,<base>,<tip>]:<task>", hash = FNV-1a 64 of the file's bytes
+// (16 hex digits), so a model trained on one URDF refuses another. Every
+// problem (missing or unreadable file, malformed XML, unknown link, an
+// unsupported joint, zero axis, non-finite number, lower > upper) throws
+// std::invalid_argument whose message starts with the path and names the
+// element.
+std::unique_ptr<SpatialChain> load_urdf(const std::string& path, const UrdfOptions& options = {});
+
+// The same from the text of a URDF; path_for_errors names it in messages.
+std::unique_ptr<SpatialChain> parse_urdf(std::string_view xml, const std::string& path_for_errors,
+                                         const UrdfOptions& options = {});
+
+// The 16-hex-digit FNV-1a 64 hash used in the ids.
+std::string urdf_content_hash(std::string_view bytes);
+
+}  // namespace innik
