@@ -212,6 +212,40 @@ TEST_F(CliBadInput, Data) {
   expect_rejected({"data", "--extra"}, "--extra");
 }
 
+TEST_F(CliBadInput, DataRefusesBadUrdfs) {
+  const std::string panda = std::string(INNIK_SOURCE_DIR) + "/robots/panda.urdf";
+  const std::string chain = R"(<robot name="r"><link name="a"/><link name="b"/><link name="c"/>
+    <joint name="j1" type="revolute"><parent link="a"/><child link="b"/>
+      <axis xyz="AXIS"/><limit lower="LOWER" upper="1" effort="0" velocity="0"/></joint>
+    <joint name="j2" type="JTYPE"><parent link="b"/><child link="c"/>
+      <limit lower="-1" upper="1" effort="0" velocity="0"/></joint></robot>)";
+  auto variant = [&](const std::string& name, const std::string& axis, const std::string& lower,
+                     const std::string& type) {
+    std::string xml = chain;
+    xml.replace(xml.find("AXIS"), 4, axis);
+    xml.replace(xml.find("LOWER"), 5, lower);
+    xml.replace(xml.find("JTYPE"), 5, type);
+    write_bytes(path(name), xml);
+    return path(name);
+  };
+  expect_rejected({"data", "--robot", path("none.urdf")}, "none.urdf: cannot open URDF file");
+  expect_rejected({"data", "--robot", path("directory.innik")}, "directory.innik");
+  write_bytes(path("broken.urdf"), "<robot name='x'><link name='a'>");
+  expect_rejected({"data", "--robot", path("broken.urdf")}, "broken.urdf: not a valid URDF");
+  expect_rejected({"data", "--robot", variant("zero.urdf", "0 0 0", "-1", "revolute")},
+                  "zero.urdf: joint 'j1': <axis> is zero");
+  expect_rejected({"data", "--robot", variant("swapped.urdf", "0 0 1", "2", "revolute")},
+                  "swapped.urdf: joint 'j1': <limit> lower 2 is above upper 1");
+  expect_rejected({"data", "--robot", variant("floating.urdf", "0 0 1", "-1", "floating")},
+                  "floating.urdf: joint 'j2': floating");
+  expect_rejected({"data", "--robot", panda, "--tip", "nowhere"}, "link 'nowhere' (tip)");
+  expect_rejected({"data", "--robot", panda, "--base", "panda_link8"}, "no movable joint");
+  expect_rejected({"data", "--robot", panda, "--dof", "4"}, "--dof");
+  expect_rejected({"data", "--tip", "panda_link7"}, "need --robot");
+  expect_rejected({"data", "--prior", "uniform"}, "needs --robot");
+  expect_rejected({"data", "--robot", panda, "--prior", "beta"}, "--prior");
+}
+
 TEST_F(CliBadInput, Eval) {
   expect_rejected({"eval", "--model", path("truncated.innik")}, "truncated");
   expect_rejected({"eval", "--model", path("missing.innik")}, "missing.innik");
