@@ -9,6 +9,7 @@
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
 #include <random>
+#include <thread>
 
 #include "expect_invalid.hpp"
 #include "innik/robot/urdf.hpp"
@@ -150,6 +151,29 @@ TEST_P(ShippedRobot, PoseErrorJacobianMatchesCentralDifferences) {
 
 INSTANTIATE_TEST_SUITE_P(Robots, ShippedRobot,
                          ::testing::Values("panda", "iiwa7", "ur5", "planar4"));
+
+TEST(SpatialChain, ConcurrentCallsGiveTheSerialResults) {
+  const auto chain = load_urdf(robot_path("iiwa7"));
+  const int n = chain->dof(), count = 2000;
+  std::mt19937_64 rng(8);
+  RowMatrixXd thetas(count, n);
+  for (int i = 0; i < count; ++i) thetas.row(i) = random_theta(*chain, rng).transpose();
+  const double target[7] = {0.3, 0.2, 0.6, 0.5, 0.5, 0.5, 0.5};
+  RowMatrixXd serial(count, 6), parallel(count, 6);
+  for (int i = 0; i < count; ++i) {
+    chain->pose_error(thetas.row(i).data(), target, serial.row(i).data(), nullptr);
+  }
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back([&, t] {
+      for (int i = t; i < count; i += 4) {
+        chain->pose_error(thetas.row(i).data(), target, parallel.row(i).data(), nullptr);
+      }
+    });
+  }
+  for (auto& th : threads) th.join();
+  EXPECT_EQ(serial, parallel);
+}
 
 TEST(SpatialChain, PoseErrorIsPositionAndRotationVector) {
   const auto chain = load_urdf(robot_path("panda"));
