@@ -60,7 +60,7 @@ RowMatrixXd read_matrix(const detail::TensorFile& file, const std::string& name,
 }
 
 bool same_prior(const JointPrior& a, const JointPrior& b) {
-  return a.dof() == b.dof() && a.mean() == b.mean() && a.std() == b.std() &&
+  return a.kind() == b.kind() && a.dof() == b.dof() && a.mean() == b.mean() && a.std() == b.std() &&
          a.lower() == b.lower() && a.upper() == b.upper();
 }
 
