@@ -6,6 +6,7 @@ add_library(innik
   src/density/density.cpp
   src/density/gaussian_mixture.cpp
   src/density/mmd.cpp
+  src/eval/bench_ik.cpp
   src/eval/metrics.cpp
   src/eval/solution_metrics.cpp
   src/model/model.cpp
@@ -13,8 +14,12 @@ add_library(innik
   src/robot/kinematics.cpp
   src/robot/prior.cpp
   src/solve/lookup.cpp
+  src/solve/bounded_lm.cpp
   src/solve/newton.cpp
   src/solve/refine.cpp
+  src/solve/restarts.cpp
+  src/solve/bounded_lm_ik.cpp
+  src/solve/slsqp_ik.cpp
   src/solve/solutions.cpp
   src/solve/solver.cpp
   src/train/bidirectional.cpp

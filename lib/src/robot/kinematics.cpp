@@ -1,6 +1,7 @@
 #include "innik/robot/kinematics.hpp"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -12,6 +13,21 @@ void Robot::check_theta(const Eigen::VectorXd& theta, const char* arg) const {
     msg << arg << ": expected " << dof() << " joint angles, got " << theta.size();
     throw std::invalid_argument(msg.str());
   }
+}
+
+void Robot::pose_error(const double* theta, const double* target, double* e,
+                       double* J_e_theta) const {
+  // The error is the pose difference, so its Jacobian is the pose's.
+  evaluate(theta, e, J_e_theta);
+  for (int i = 0; i < pose_dim(); ++i) e[i] -= target[i];
+}
+
+Eigen::VectorXd Robot::lower_limits() const {
+  return Eigen::VectorXd::Constant(dof(), -std::numeric_limits<double>::infinity());
+}
+
+Eigen::VectorXd Robot::upper_limits() const {
+  return Eigen::VectorXd::Constant(dof(), std::numeric_limits<double>::infinity());
 }
 
 Eigen::VectorXd Robot::forward(const Eigen::VectorXd& theta) const {

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "innik/core/random.hpp"
+#include "innik/solve/restarts.hpp"
 
 namespace innik {
 namespace {
@@ -81,7 +82,8 @@ NewtonRaphsonSolver::NewtonRaphsonSolver(std::shared_ptr<const Robot> robot, Joi
                                          NewtonOptions options)
     : robot_(std::move(robot)), prior_(std::move(prior)), options_(options) {
   if (!robot_) throw std::invalid_argument("robot: null");
-  if (robot_->dof() > kMaxDof || robot_->pose_dim() > kMaxPoseDim) {
+  if (robot_->dof() > kMaxDof || robot_->pose_dim() > kMaxPoseDim ||
+      robot_->error_dim() > kMaxPoseDim) {
     std::ostringstream msg;
     msg << "robot: at most " << kMaxDof << " joints and " << kMaxPoseDim
         << " pose values supported, got " << robot_->dof() << " and " << robot_->pose_dim();
@@ -98,14 +100,14 @@ NewtonRaphsonSolver::NewtonRaphsonSolver(std::shared_ptr<const Robot> robot, Joi
 
 NewtonRun NewtonRaphsonSolver::iterate(const double* pose, const double* start,
                                        double* theta) const {
-  const int n = robot_->dof(), m = robot_->pose_dim();
+  const int n = robot_->dof(), m = robot_->error_dim();
   const bool clamp = prior_.has_limits();
   const double* lower = prior_.lower().data();
   const double* upper = prior_.upper().data();
   const double lambda2 = options_.damping * options_.damping;
   const double max_step2 = options_.max_step * options_.max_step;
 
-  double f[kMaxPoseDim], e[kMaxPoseDim], y[kMaxPoseDim];
+  double e[kMaxPoseDim], y[kMaxPoseDim];
   double J[kMaxPoseDim * kMaxDof], step[kMaxDof];
   if (theta != start) std::copy(start, start + n, theta);
   if (clamp) {
@@ -116,10 +118,12 @@ NewtonRun NewtonRaphsonSolver::iterate(const double* pose, const double* start,
 
   NewtonRun run;
   for (int it = 0;; ++it) {
-    robot_->evaluate(theta, f, J);
+    // The step drives the pose error e(θ; x*) (fk(θ) − x* for a planar arm)
+    // to zero: negated, it is the x* − f(θ) of the update above.
+    robot_->pose_error(theta, pose, e, J);
     double err2 = 0.0;
     for (int i = 0; i < m; ++i) {
-      e[i] = pose[i] - f[i];
+      e[i] = -e[i];
       err2 += e[i] * e[i];
     }
     const double err = std::sqrt(err2);
@@ -183,6 +187,48 @@ Solutions NewtonRaphsonSolver::solve(const Eigen::VectorXd& pose, int k) const {
   }
   out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return out;
+}
+
+}  // namespace innik
+
+namespace innik {
+namespace {
+
+// NewtonRaphsonSolver as the restart loop's local method; its prior only
+// carries the robot's limits (the loop draws the starts).
+class NewtonIk final : public LocalIk {
+ public:
+  NewtonIk(std::shared_ptr<const Robot> robot, NewtonOptions options)
+      : solver_(robot, limits_prior(*robot), options) {}
+  std::string name() const override { return "newton"; }
+  const Robot& robot() const override { return solver_.robot(); }
+  LocalRun run(const double* target, const double* start, double* theta) const override {
+    const NewtonRun r = solver_.iterate(target, start, theta);
+    return LocalRun{r.start_error, r.error, r.iterations};
+  }
+
+ private:
+  static JointPrior limits_prior(const Robot& robot) {
+    const Eigen::VectorXd lo = robot.lower_limits(), hi = robot.upper_limits();
+    Eigen::VectorXd mean = mid_limits(robot), std(robot.dof());
+    for (int j = 0; j < robot.dof(); ++j) {
+      std[j] = std::isfinite(hi[j] - lo[j]) ? std::max(hi[j] - lo[j], 1e-3) : 1.0;
+    }
+    return JointPrior(mean, std, lo, hi);
+  }
+  NewtonRaphsonSolver solver_;
+};
+
+}  // namespace
+
+std::unique_ptr<LocalIk> make_newton_ik(std::shared_ptr<const Robot> robot, double tolerance,
+                                        int max_iterations, double damping) {
+  if (!robot) throw std::invalid_argument("robot: null");
+  NewtonOptions options;
+  options.tolerance = tolerance;
+  options.max_iterations = max_iterations;
+  options.damping = damping;
+  return std::make_unique<NewtonIk>(std::move(robot), options);
 }
 
 }  // namespace innik

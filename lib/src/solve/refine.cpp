@@ -9,6 +9,8 @@
 #include <ceres/ceres.h>
 #include <ceres/tiny_solver.h>
 
+#include "solve/bounded_lm.hpp"
+
 namespace innik {
 namespace {
 
@@ -23,28 +25,28 @@ constexpr double kMargin = 1000.0;
 constexpr double kPullFunctionTolerance = 1e-6;
 
 // Residuals of the refinement problem at theta (n values):
-//   r[0..m)    = fk(θ) − pose
+//   r[0..m)    = e(θ; pose), the robot's pose error (fk(θ) − pose for a
+//                planar arm; m = error_dim)
 //   r[m..m+n)  = w (θ − seed)          only when w > 0 (the seed pull)
 // and their Jacobian, row-major (m [+ n]) × n. Shared by both backends so
 // that they minimise exactly the same function.
-class Residuals {
+class Residuals final : public LeastSquares {
  public:
   Residuals(const Robot& robot, const double* pose, const double* anchor, double pull)
       : robot_(robot),
         pose_(pose),
         anchor_(anchor),
         pull_(pull),
-        m_(robot.pose_dim()),
+        m_(robot.error_dim()),
         n_(robot.dof()) {}
 
-  int num_residuals() const { return m_ + (pull_ > 0 ? n_ : 0); }
+  int num_residuals() const override { return m_ + (pull_ > 0 ? n_ : 0); }
   int pose_dim() const { return m_; }
-  int num_parameters() const { return n_; }
+  int num_parameters() const override { return n_; }
 
-  void evaluate(const double* theta, double* r, double* J_row_major) const {
-    // evaluate() writes the m × n pose Jacobian as the first m rows.
-    robot_.evaluate(theta, r, J_row_major);
-    for (int i = 0; i < m_; ++i) r[i] -= pose_[i];
+  void evaluate(const double* theta, double* r, double* J_row_major) const override {
+    // pose_error() writes the m × n error Jacobian as the first m rows.
+    robot_.pose_error(theta, pose_, r, J_row_major);
     if (pull_ > 0) {
       for (int j = 0; j < n_; ++j) r[m_ + j] = pull_ * (theta[j] - anchor_[j]);
       if (J_row_major) {
@@ -270,13 +272,28 @@ int run_ceres(const Residuals& residuals, const JointPrior* bounds, bool stop_at
 
 // ---------------------------------------------------------------------------
 
+// The bounded Levenberg–Marquardt of bounded_lm.cpp, with the stopping
+// rules of RefineOptions.
+int run_bounded(const Residuals& residuals, const JointPrior* bounds, bool stop_at_margin,
+                const RefineOptions& options, double* theta, std::string* termination) {
+  BoundedLmOptions lm;
+  lm.max_iterations = options.max_iterations;
+  const double margin = options.tolerance / kMargin;
+  lm.cost_threshold = stop_at_margin ? 0.5 * margin * margin : 0.0;
+  lm.function_tolerance = stop_at_margin ? options.function_tolerance : kPullFunctionTolerance;
+  lm.gradient_tolerance = options.gradient_tolerance;
+  lm.parameter_tolerance = options.parameter_tolerance;
+  const BoundedLmResult result =
+      bounded_lm(residuals, bounds ? bounds->lower().data() : nullptr,
+                 bounds ? bounds->upper().data() : nullptr, lm, theta);
+  if (termination) *termination = result.termination;
+  return result.iterations;
+}
+
 double pose_error(const Robot& robot, const double* theta, const double* pose, double* scratch) {
-  robot.evaluate(theta, scratch, nullptr);
+  robot.pose_error(theta, pose, scratch, nullptr);
   double sum = 0.0;
-  for (int i = 0; i < robot.pose_dim(); ++i) {
-    const double d = scratch[i] - pose[i];
-    sum += d * d;
-  }
+  for (int i = 0; i < robot.error_dim(); ++i) sum += scratch[i] * scratch[i];
   return std::sqrt(sum);
 }
 
@@ -295,7 +312,8 @@ void check_finite(const double* values, int size, const char* arg) {
 bool RefineOptions::is_valid(std::string* why) const {
   std::ostringstream msg;
   auto nonneg = [](double v) { return v >= 0 && std::isfinite(v); };
-  if (backend != RefineBackend::kTinySolver && backend != RefineBackend::kCeresSolve) {
+  if (backend != RefineBackend::kTinySolver && backend != RefineBackend::kCeresSolve &&
+      backend != RefineBackend::kBoundedLM) {
     msg << "backend: unknown value " << static_cast<int>(backend);
   } else if (max_iterations < 0) {
     msg << "max_iterations: must be >= 0, got " << max_iterations;
@@ -331,7 +349,7 @@ RefineSummary refine(const Robot& robot, const JointPrior* limits, const double*
   if (!pose) throw std::invalid_argument("pose: null pointer");
   if (!seed) throw std::invalid_argument("seed: null pointer");
   if (!out) throw std::invalid_argument("out: null pointer");
-  const int n = robot.dof(), m = robot.pose_dim();
+  const int n = robot.dof(), m = robot.pose_dim(), me = robot.error_dim();
   if (limits && limits->dof() != n) {
     throw std::invalid_argument("limits: expected " + std::to_string(n) +
                                 " joints (the robot's), got " + std::to_string(limits->dof()));
@@ -340,7 +358,11 @@ RefineSummary refine(const Robot& robot, const JointPrior* limits, const double*
   check_finite(seed, n, "seed");
 
   const bool bounded = limits && options.use_limits && limits->has_limits();
-  const RefineBackend backend = bounded ? RefineBackend::kCeresSolve : options.backend;
+  // TinySolver cannot take the bounds: ceres::Solve does, unless the
+  // bounded LM of bounded_lm.cpp was asked for.
+  const RefineBackend backend =
+      bounded && options.backend == RefineBackend::kTinySolver ? RefineBackend::kCeresSolve
+                                                               : options.backend;
 
   // The seed is kept: out may alias it, and the pull is towards it. On the
   // stack for the usual sizes: the solver's hot path allocates nothing.
@@ -349,9 +371,9 @@ RefineSummary refine(const Robot& robot, const JointPrior* limits, const double*
   std::vector<double> anchor_heap, scratch_heap;
   double* anchor = anchor_stack;
   double* scratch = scratch_stack;
-  if (n > kStack || m > kStack) {
+  if (n > kStack || me > kStack) {
     anchor_heap.resize(static_cast<std::size_t>(n));
-    scratch_heap.resize(static_cast<std::size_t>(m));
+    scratch_heap.resize(static_cast<std::size_t>(me));
     anchor = anchor_heap.data();
     scratch = scratch_heap.data();
   }
@@ -369,10 +391,16 @@ RefineSummary refine(const Robot& robot, const JointPrior* limits, const double*
   }
 
   auto run = [&](const Residuals& residuals, bool stop_at_margin, std::string* termination) {
-    return backend == RefineBackend::kTinySolver
-               ? run_tiny(residuals, stop_at_margin, options, out, termination)
-               : run_ceres(residuals, bounded ? limits : nullptr, stop_at_margin, options, out,
+    switch (backend) {
+      case RefineBackend::kTinySolver:
+        return run_tiny(residuals, stop_at_margin, options, out, termination);
+      case RefineBackend::kBoundedLM:
+        return run_bounded(residuals, bounded ? limits : nullptr, stop_at_margin, options, out,
                            termination);
+      default:
+        return run_ceres(residuals, bounded ? limits : nullptr, stop_at_margin, options, out,
+                         termination);
+    }
   };
 
   summary.iterations = 0;
@@ -401,6 +429,8 @@ const char* refine_backend_name(RefineBackend backend) {
       return "tiny";
     case RefineBackend::kCeresSolve:
       return "ceres";
+    case RefineBackend::kBoundedLM:
+      return "bounded";
   }
   return "unknown";
 }
@@ -408,7 +438,9 @@ const char* refine_backend_name(RefineBackend backend) {
 RefineBackend refine_backend_from_name(const std::string& name) {
   if (name == "tiny") return RefineBackend::kTinySolver;
   if (name == "ceres") return RefineBackend::kCeresSolve;
-  throw std::invalid_argument("backend: unknown name '" + name + "' (expected tiny or ceres)");
+  if (name == "bounded") return RefineBackend::kBoundedLM;
+  throw std::invalid_argument("backend: unknown name '" + name +
+                              "' (expected tiny, ceres or bounded)");
 }
 
 }  // namespace innik

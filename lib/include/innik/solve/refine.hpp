@@ -20,13 +20,18 @@ enum class RefineBackend {
   // ceres::Solve on a ceres::Problem (DENSE_QR): slower per call, but takes
   // the joint limits as parameter bounds.
   kCeresSolve,  // "ceres"
+  // Our box-constrained Levenberg–Marquardt on Eigen (projected steps over
+  // the joints not held on a bound; solve/bounded_lm.cpp): takes the limits
+  // without a ceres::Problem, allocation-free. Used as is when limits are
+  // in use (it is not replaced by kCeresSolve).
+  kBoundedLM,  // "bounded"
 };
 
 struct RefineOptions {
   // kTinySolver unless bounds are needed. When the limits passed to refine()
-  // have a finite bound and use_limits is true, refine() runs kCeresSolve
-  // whatever this says (TinySolver has no bounds), and says so in the
-  // summary's backend.
+  // have a finite bound and use_limits is true, refine() runs kCeresSolve in
+  // place of kTinySolver (TinySolver has no bounds; kBoundedLM stays), and
+  // says so in the summary's backend.
   RefineBackend backend = RefineBackend::kTinySolver;
   // Levenberg–Marquardt iterations (accepted and rejected steps both count),
   // >= 0. With seed_pull > 0 each of the two stages gets this many.

@@ -1,0 +1,89 @@
+// Model-free IK by restarts: one local method (bounded Levenberg–Marquardt,
+// damped Newton–Raphson, SLSQP, KDL's solvers) run from the mid-limit
+// configuration and then from uniform random starts within the joint
+// limits until k distinct solutions are found or a time cap runs out
+// (TRAC-IK's protocol; Beeson & Ames 2015). Every baseline and our own fast
+// solver share this loop, so their rows in compare and bench-ik differ only
+// in the local method.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "innik/robot/kinematics.hpp"
+#include "innik/solve/solutions.hpp"
+
+namespace innik {
+
+// Outcome of one local run.
+struct LocalRun {
+  double start_error = -1;  // ‖e(start)‖ (start clamped into the limits)
+  double error = -1;        // ‖e(θ)‖ at the result (pose-error norm)
+  int iterations = -1;
+};
+
+// One local IK method from one start. Implementations are immutable and
+// thread-safe; run() does no validation (the restart loop does it).
+class LocalIk {
+ public:
+  virtual ~LocalIk() = default;
+  virtual std::string name() const = 0;
+  virtual const Robot& robot() const = 0;
+  // From start (dof, rad) towards target (pose_dim values); the result
+  // (within the robot's limits) goes to theta (dof; may not alias start).
+  virtual LocalRun run(const double* target, const double* start, double* theta) const = 0;
+};
+
+// The local methods (each in its own source file under lib/src/solve/).
+// tolerance: stop once ‖e‖ <= tolerance (the robot's error units: m and rad
+// for a spatial arm). max_iterations per start.
+// Our box-constrained LM (refine() with RefineBackend::kBoundedLM).
+std::unique_ptr<LocalIk> make_bounded_lm_ik(std::shared_ptr<const Robot> robot, double tolerance,
+                                            int max_iterations = 100);
+// Damped Newton–Raphson, step clamped, θ clamped to the limits after each
+// step (NewtonRaphsonSolver::iterate): with restarts, TRAC-IK's "KDL-RR".
+std::unique_ptr<LocalIk> make_newton_ik(std::shared_ptr<const Robot> robot, double tolerance,
+                                        int max_iterations = 100, double damping = 1e-3);
+// NLopt's LD_SLSQP on ½‖e‖² with the limits as bounds.
+std::unique_ptr<LocalIk> make_slsqp_ik(std::shared_ptr<const Robot> robot, double tolerance,
+                                       int max_evaluations = 200);
+
+struct RestartOptions {
+  // Distinct converged solutions wanted, >= 1.
+  int k = 1;
+  // Wall-clock cap of the whole solve (s), > 0. The loop checks it between
+  // local runs, so one run may overshoot it by its own length.
+  double time_cap = 5e-3;
+  // At most this many starts, >= 1 (1: the first start only).
+  int max_starts = 1 << 30;
+  // Converged: ‖e‖ <= tolerance and within limits, > 0.
+  double tolerance = 1e-6;
+  // Two converged solutions are distinct when some joint differs by more
+  // than this (rad or m), > 0.
+  double distinct = 1e-2;
+  // First start at the mid-limit configuration (0 for an unbounded joint),
+  // as TRAC-IK's benchmark seeds every solver; then uniform within the
+  // limits ([-π, π] for an unbounded joint).
+  bool first_from_mid = true;
+  std::uint64_t seed = 0;
+
+  bool is_valid(std::string* why) const;
+};
+
+// Up to k distinct converged solutions for target (robot pose_dim values),
+// in the order found; when none converged, the single best one
+// (converged = false, its best error): an unreachable target is no error.
+// Solution::error is the pose-error norm ‖e‖. Throws std::invalid_argument
+// naming "target" (size, non-finite) or the invalid option.
+Solutions solve_with_restarts(const LocalIk& local, const Eigen::VectorXd& target,
+                              const RestartOptions& options);
+
+// The mid-limit configuration of robot.
+Eigen::VectorXd mid_limits(const Robot& robot);
+// Whether theta is within robot's limits.
+bool within_robot_limits(const Robot& robot, const double* theta);
+
+}  // namespace innik

@@ -1,0 +1,98 @@
+#include "innik/eval/bench_ik.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "innik/core/random.hpp"
+
+namespace innik {
+
+bool BenchIkOptions::is_valid(std::string* why) const {
+  std::ostringstream msg;
+  if (targets < 1) {
+    msg << "targets: must be >= 1, got " << targets;
+  } else if (!(timeout > 0) || !std::isfinite(timeout)) {
+    msg << "timeout: must be finite and > 0, got " << timeout;
+  } else if (!(tolerance > 0) || !std::isfinite(tolerance)) {
+    msg << "tolerance: must be finite and > 0, got " << tolerance;
+  } else {
+    return true;
+  }
+  if (why) *why = msg.str();
+  return false;
+}
+
+std::vector<Eigen::VectorXd> bench_ik_targets(const Robot& robot, int count, std::uint64_t seed) {
+  if (count < 1) throw std::invalid_argument("targets: must be >= 1");
+  constexpr double kPi = 3.14159265358979323846;
+  const Eigen::VectorXd lo = robot.lower_limits(), hi = robot.upper_limits();
+  Rng rng(seed);
+  std::vector<Eigen::VectorXd> targets;
+  targets.reserve(static_cast<std::size_t>(count));
+  Eigen::VectorXd theta(robot.dof());
+  for (int i = 0; i < count; ++i) {
+    for (int j = 0; j < robot.dof(); ++j) {
+      const double a = std::isfinite(lo[j]) ? lo[j] : -kPi;
+      const double b = std::isfinite(hi[j]) ? hi[j] : kPi;
+      theta[j] = a + (b - a) * rng.uniform();
+    }
+    targets.push_back(robot.forward(theta));
+  }
+  return targets;
+}
+
+void split_pose_error(const Robot& robot, const double* theta, const double* target,
+                      double* position, double* rotation) {
+  Eigen::VectorXd e(robot.error_dim());
+  robot.pose_error(theta, target, e.data(), nullptr);
+  const int np = std::min<int>(3, static_cast<int>(e.size()));
+  *position = e.head(np).norm();
+  *rotation = e.size() > 3 ? e.tail(e.size() - 3).norm() : 0.0;
+}
+
+BenchIkRow bench_ik_row(const LocalIk& local, const std::string& name,
+                        const std::vector<Eigen::VectorXd>& targets, const BenchIkOptions& options,
+                        bool restarts) {
+  std::string why;
+  if (!options.is_valid(&why)) throw std::invalid_argument(why);
+  RestartOptions ro;
+  ro.k = 1;
+  ro.time_cap = options.timeout;
+  ro.tolerance = options.tolerance;
+  ro.first_from_mid = true;
+  ro.max_starts = restarts ? ro.max_starts : 1;
+  const Robot& robot = local.robot();
+  BenchIkRow row;
+  row.solver = name;
+  row.targets = static_cast<int>(targets.size());
+  std::vector<double> ms;
+  ms.reserve(targets.size());
+  double sum = 0;
+  for (const Eigen::VectorXd& target : targets) {
+    const Solutions s = solve_with_restarts(local, target, ro);
+    const double t = 1e3 * s.seconds;
+    ms.push_back(t);
+    sum += t;
+    if (s.num_converged() == 0) continue;
+    // The guard: recompute the error here; a solver's own claim is not taken.
+    const Solution& sol = s.solutions.front();
+    double p = 0, r = 0;
+    split_pose_error(robot, sol.joints.data(), target.data(), &p, &r);
+    const bool ok =
+        std::hypot(p, r) <= options.tolerance && within_robot_limits(robot, sol.joints.data());
+    if (!ok) continue;
+    ++row.solved;
+    row.max_position_error = std::max(row.max_position_error, p);
+    row.max_rotation_error = std::max(row.max_rotation_error, r);
+  }
+  row.success = static_cast<double>(row.solved) / row.targets;
+  row.mean_ms = sum / row.targets;
+  std::sort(ms.begin(), ms.end());
+  row.median_ms = ms[ms.size() / 2];
+  row.p99_ms = ms[std::min(ms.size() - 1, static_cast<std::size_t>(0.99 * ms.size()))];
+  return row;
+}
+
+}  // namespace innik
