@@ -95,4 +95,61 @@ BenchIkRow bench_ik_row(const LocalIk& local, const std::string& name,
   return row;
 }
 
+DistinctRow distinct_row(const LocalIk& local, const std::string& name,
+                         const std::vector<Eigen::VectorXd>& targets, int k, double time_cap,
+                         double tolerance) {
+  if (targets.empty()) throw std::invalid_argument("targets: empty");
+  RestartOptions ro;
+  ro.k = k;
+  ro.time_cap = time_cap;
+  ro.tolerance = tolerance;
+  const Robot& robot = local.robot();
+  DistinctRow row;
+  row.solver = name;
+  row.targets = static_cast<int>(targets.size());
+  row.k = k;
+  std::vector<double> ms;
+  double diversity_sum = 0;
+  int diversity_count = 0;
+  for (const Eigen::VectorXd& target : targets) {
+    const Solutions s = solve_with_restarts(local, target, ro);
+    ms.push_back(1e3 * s.seconds);
+    std::vector<const Eigen::VectorXd*> found;
+    for (const Solution& x : s.solutions) {
+      if (!x.converged) continue;
+      double p = 0, r = 0;
+      split_pose_error(robot, x.joints.data(), target.data(), &p, &r);
+      // The guard: a claimed solution that misses is not counted.
+      if (std::hypot(p, r) > tolerance || !within_robot_limits(robot, x.joints.data())) continue;
+      row.max_position_error = std::max(row.max_position_error, p);
+      row.max_rotation_error = std::max(row.max_rotation_error, r);
+      found.push_back(&x.joints);
+    }
+    row.success += !found.empty();
+    row.all_k += static_cast<int>(found.size()) >= k;
+    row.mean_found += static_cast<double>(found.size());
+    if (found.size() >= 2) {
+      double sum = 0;
+      int pairs = 0;
+      for (std::size_t a = 0; a < found.size(); ++a) {
+        for (std::size_t b = 0; b < a; ++b, ++pairs) sum += (*found[a] - *found[b]).norm();
+      }
+      diversity_sum += sum / pairs;
+      ++diversity_count;
+    }
+  }
+  const double n = static_cast<double>(targets.size());
+  row.success /= n;
+  row.all_k /= n;
+  row.mean_found /= n;
+  row.diversity = diversity_count ? diversity_sum / diversity_count : 0.0;
+  double total = 0;
+  for (double t : ms) total += t;
+  row.mean_ms = total / n;
+  std::sort(ms.begin(), ms.end());
+  row.median_ms = ms[ms.size() / 2];
+  row.p99_ms = ms[std::min(ms.size() - 1, static_cast<std::size_t>(0.99 * ms.size()))];
+  return row;
+}
+
 }  // namespace innik

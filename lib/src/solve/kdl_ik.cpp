@@ -49,8 +49,17 @@ class KdlBase : public LocalIk {
         upper_(robot_->dof()),
         q_(robot_->dof()),
         result_(robot_->dof()) {
-    lower_.data = robot_->lower_limits();
-    upper_.data = robot_->upper_limits();
+    // Element by element, never an Eigen assignment that may move or
+    // reallocate JntArray::data: KDL's .so allocates it with 16-byte Eigen
+    // alignment, while this library may be built with -march=native
+    // (AVX-512: 64-byte, Eigen's own aligned malloc), and freeing one kind
+    // with the other corrupts the heap (measured: a crash in the
+    // constructor when lower_.data was move-assigned).
+    const Eigen::VectorXd lo = robot_->lower_limits(), hi = robot_->upper_limits();
+    for (int j = 0; j < robot_->dof(); ++j) {
+      lower_(j) = lo[j];
+      upper_(j) = hi[j];
+    }
   }
   const Robot& robot() const override { return *robot_; }
 

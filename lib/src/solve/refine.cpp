@@ -283,9 +283,8 @@ int run_bounded(const Residuals& residuals, const JointPrior* bounds, bool stop_
   lm.function_tolerance = stop_at_margin ? options.function_tolerance : kPullFunctionTolerance;
   lm.gradient_tolerance = options.gradient_tolerance;
   lm.parameter_tolerance = options.parameter_tolerance;
-  const BoundedLmResult result =
-      bounded_lm(residuals, bounds ? bounds->lower().data() : nullptr,
-                 bounds ? bounds->upper().data() : nullptr, lm, theta);
+  const BoundedLmResult result = bounded_lm(residuals, bounds ? bounds->lower().data() : nullptr,
+                                            bounds ? bounds->upper().data() : nullptr, lm, theta);
   if (termination) *termination = result.termination;
   return result.iterations;
 }
@@ -360,9 +359,9 @@ RefineSummary refine(const Robot& robot, const JointPrior* limits, const double*
   const bool bounded = limits && options.use_limits && limits->has_limits();
   // TinySolver cannot take the bounds: ceres::Solve does, unless the
   // bounded LM of bounded_lm.cpp was asked for.
-  const RefineBackend backend =
-      bounded && options.backend == RefineBackend::kTinySolver ? RefineBackend::kCeresSolve
-                                                               : options.backend;
+  const RefineBackend backend = bounded && options.backend == RefineBackend::kTinySolver
+                                    ? RefineBackend::kCeresSolve
+                                    : options.backend;
 
   // The seed is kept: out may alias it, and the pull is towards it. On the
   // stack for the usual sizes: the solver's hot path allocates nothing.

@@ -53,4 +53,23 @@ BenchIkRow bench_ik_row(const LocalIk& local, const std::string& name,
                         const std::vector<Eigen::VectorXd>& targets, const BenchIkOptions& options,
                         bool restarts = true);
 
+// k distinct solutions per target within a time cap (compare --robot, and
+// bench-ik's k = 10 in 1 ms figure): the same targets and seeding.
+struct DistinctRow {
+  std::string solver;
+  int targets = 0, k = 0;
+  double success = 0;     // share of targets with at least one solution
+  double all_k = 0;       // share of targets with all k found
+  double mean_found = 0;  // distinct solutions found per target (of k)
+  double median_ms = 0, p99_ms = 0, mean_ms = 0;
+  double max_position_error = 0, max_rotation_error = 0;  // over all found
+  // Mean over targets with >= 2 solutions of the mean pairwise joint-space
+  // distance (rad, Euclidean) between them.
+  double diversity = 0;
+};
+
+DistinctRow distinct_row(const LocalIk& local, const std::string& name,
+                         const std::vector<Eigen::VectorXd>& targets, int k, double time_cap,
+                         double tolerance);
+
 }  // namespace innik

@@ -25,6 +25,6 @@ std::unique_ptr<LocalIk> make_kdl_nr_jl_ik(std::shared_ptr<const SpatialChain> r
 // per start. LMA knows no joint limits: its result is clamped into them, so
 // a solution it finds outside the limits counts as a failure.
 std::unique_ptr<LocalIk> make_kdl_lma_ik(std::shared_ptr<const SpatialChain> robot,
-                                         double tolerance, int max_iterations = 500);
+                                         double tolerance, int max_iterations = 100);
 
 }  // namespace innik

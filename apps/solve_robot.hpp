@@ -1,0 +1,28 @@
+// innik solve --robot: the model-free solvers on a URDF arm (cmd_solve.cpp
+// dispatches here when --robot is given).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "robot_option.hpp"
+
+namespace innik::cli {
+
+struct SolveRobotArgs {
+  RobotArgs robot;
+  std::string pose, solver = "bounded-lm";
+  int k = 10;
+  double time_cap_ms = 5, tolerance = 1e-6;
+  std::uint64_t seed = 0;
+  bool json = false;
+};
+
+void run_solve_robot(const SolveRobotArgs& a);
+
+// Parses --pose for robot: x,y,z (position-only task) or
+// x,y,z,qw,qx,qy,qz, the quaternion normalised when its norm is within 1e-3
+// of 1 and refused otherwise. Throws std::invalid_argument naming --pose.
+Eigen::VectorXd parse_spatial_pose(const std::string& text, const Robot& robot);
+
+}  // namespace innik::cli
