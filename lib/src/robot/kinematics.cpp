@@ -58,6 +58,21 @@ RowMatrixXd Robot::forward_batch(const RowMatrixXd& thetas) const {
   return poses;
 }
 
+void Robot::pose_error(const double* theta, const double* target, double* e,
+                       double* J_e_theta) const {
+  // error_dim == pose_dim here: e holds the pose, then the difference.
+  evaluate(theta, e, J_e_theta);
+  for (int i = 0; i < pose_dim(); ++i) e[i] -= target[i];
+}
+
+Eigen::VectorXd Robot::lower_limits() const {
+  return Eigen::VectorXd::Constant(dof(), -std::numeric_limits<double>::infinity());
+}
+
+Eigen::VectorXd Robot::upper_limits() const {
+  return Eigen::VectorXd::Constant(dof(), std::numeric_limits<double>::infinity());
+}
+
 PlanarChain::PlanarChain(std::vector<double> link_lengths) : lengths_(std::move(link_lengths)) {
   if (lengths_.size() < 2) {
     throw std::invalid_argument("link_lengths: a planar chain needs at least 2 links, got " +
@@ -144,6 +159,10 @@ std::unique_ptr<Robot> robot_from_id(const std::string& id) {
       }
     }
     return std::make_unique<PlanarChain>(std::move(lengths));
+  }
+  if (id.compare(0, 5, "urdf[") == 0) {
+    throw std::invalid_argument("robot id: '" + id +
+                                "' is a URDF chain; it needs its URDF file (load_urdf, --robot)");
   }
   throw std::invalid_argument("robot id: unknown robot '" + id + "' (expected planar[l1,...,ln])");
 }
