@@ -12,6 +12,11 @@ add_executable(innik_cli
   cmd_refit.cpp
   cmd_ablate.cpp
   density_option.cpp
+  cmd_bench_ik.cpp
+  robot_option.cpp
+  solve_robot.cpp
+  plot_spatial.cpp
+  compare_robot.cpp
 )
 set_target_properties(innik_cli PROPERTIES OUTPUT_NAME innik)
 target_link_libraries(innik_cli PRIVATE innik::innik CLI11::CLI11

@@ -15,6 +15,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "compare_robot.hpp"
 #include "innik/eval/solution_metrics.hpp"
 #include "innik/solve/lookup.hpp"
 #include "innik/solve/newton.hpp"
@@ -183,11 +184,16 @@ void run_compare(const CompareArgs& a) {
 
 void add_compare_command(CLI::App& app) {
   auto a = std::make_shared<CompareArgs>();
+  auto r = std::make_shared<CompareRobotArgs>();
   CLI::App* cmd = app.add_subcommand(
       "compare",
       "Compare the INN (with and without refinement), Newton-Raphson and lookup+refine "
       "on the same test poses");
-  cmd->add_option("--model", a->model, "Model file")->required();
+  cmd->add_option("--model", a->model, "Model file");
+  // Model-free solvers on a URDF arm (compare_robot.cpp).
+  add_robot_options(cmd, &r->robot, false);
+  cmd->add_option("--solvers", r->solvers, "With --robot: comma-separated model-free solvers");
+  cmd->add_option("--time-cap-ms", r->time_cap_ms, "With --robot: time for k solutions (ms)");
   cmd->add_option("--poses", a->poses, "Use the first N test poses")
       ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 31));
   cmd->add_option("-k", a->k, "Solutions per pose")
@@ -205,7 +211,17 @@ void add_compare_command(CLI::App& app) {
   auto* csv = cmd->add_flag("--csv", a->csv, "Print CSV (one line per solver)");
   json->excludes(csv);
   csv->excludes(json);
-  cmd->callback([a] { run_compare(*a); });
+  cmd->callback([a, r, cmd] {
+    if (r->robot.urdf.empty() == a->model.empty()) {
+      throw std::invalid_argument("compare: give exactly one of --model and --robot");
+    }
+    if (r->robot.urdf.empty()) return run_compare(*a);
+    if (cmd->count("--poses")) r->targets = static_cast<int>(a->poses);
+    if (cmd->count("-k")) r->k = a->k;
+    r->seed = a->seed;
+    r->json = a->json;
+    run_compare_robot(*r);
+  });
 }
 
 }  // namespace innik::cli

@@ -18,6 +18,7 @@
 #include "innik/eval/metrics.hpp"
 #include "innik/solve/solver.hpp"
 #include "innik/train/expost.hpp"
+#include "plot_spatial.hpp"
 #include "svg.hpp"
 
 namespace innik::cli {
@@ -475,14 +476,29 @@ void run_latents(const LatentsArgs& a) {
 void add_plot_command(CLI::App& app) {
   CLI::App* plot = app.add_subcommand("plot", "SVG pictures: solutions, training curves, latents");
   auto s = std::make_shared<SolutionsArgs>();
+  auto r = std::make_shared<SolveRobotArgs>();
   CLI::App* sol = plot->add_subcommand(
       "solutions", "The arm in each of k solutions for one target: INN seeds beside refined");
-  sol->add_option("--model", s->model, "Model file")->required();
-  sol->add_option("--pose", s->pose, "Target pose x,y")->required();
+  sol->add_option("--model", s->model, "Model file");
+  // A URDF arm's model-free solutions in two views (plot_spatial.cpp).
+  add_robot_options(sol, &r->robot, false);
+  sol->add_option("--solver", r->solver, "With --robot: the model-free solver");
+  sol->add_option("--pose", s->pose, "Target pose x,y (planar) or x,y,z,qw,qx,qy,qz")->required();
   sol->add_option("-k", s->k, "Number of solutions (default 10)");
   sol->add_option("--seed", s->seed, "Seed of the latent draws");
   sol->add_option("--out", s->out, "SVG file to write")->required();
-  sol->callback([s] { run_solutions(*s); });
+  sol->callback([s, r] {
+    if (r->robot.urdf.empty() == s->model.empty()) {
+      throw std::invalid_argument("plot solutions: give exactly one of --model and --robot");
+    }
+    if (s->model.size()) return run_solutions(*s);
+    check_out(s->out);
+    r->pose = s->pose;
+    r->k = s->k;
+    r->seed = s->seed;
+    r->time_cap_ms = 50;
+    write_svg(s->out, spatial_solutions_svg(*r));
+  });
 
   auto t = std::make_shared<TrainingArgs>();
   CLI::App* tr = plot->add_subcommand(

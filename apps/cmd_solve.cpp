@@ -6,6 +6,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "innik/solve/solver.hpp"
+#include "solve_robot.hpp"
 
 namespace innik::cli {
 namespace {
@@ -75,8 +76,17 @@ void run_solve(const SolveArgs& a) {
 
 void add_solve_command(CLI::App& app) {
   auto a = std::make_shared<SolveArgs>();
-  CLI::App* cmd = app.add_subcommand("solve", "Solve IK for one target: k INN seeds, refined");
-  cmd->add_option("--model", a->model, "Model file")->required();
+  auto r = std::make_shared<SolveRobotArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "solve", "Solve IK for one target: k INN seeds, refined (--model), or model-free (--robot)");
+  auto* model = cmd->add_option("--model", a->model, "Model file");
+  // Model-free on a URDF arm (solve_robot.cpp).
+  add_robot_options(cmd, &r->robot, false);
+  auto* solver = cmd->add_option("--solver", r->solver,
+                                 "With --robot: bounded-lm, newton, slsqp, kdl-nr-jl, kdl-lma");
+  auto* cap = cmd->add_option("--time-cap-ms", r->time_cap_ms,
+                              "With --robot: time for the k solutions (ms)");
+  model->excludes(solver)->excludes(cap);
   cmd->add_option("--pose", a->pose, "Target pose, comma-separated (x,y for a planar arm)")
       ->required();
   cmd->add_option("-k", a->k, "Number of solutions")
@@ -92,7 +102,21 @@ void add_solve_command(CLI::App& app) {
       ->excludes(backend)
       ->excludes(pull);
   cmd->add_flag("--json", a->json, "Print JSON");
-  cmd->callback([a] { run_solve(*a); });
+  cmd->callback([a, r, cmd] {
+    const bool has_robot = !r->robot.urdf.empty();
+    if (has_robot == !a->model.empty()) {
+      throw std::invalid_argument("solve: give exactly one of --model and --robot");
+    }
+    if (!has_robot) return run_solve(*a);
+    r->pose = a->pose;
+    r->k = a->k;
+    r->seed = a->seed;
+    r->json = a->json;
+    // The planar default (1e-9) is for a model's arm; a URDF arm's success
+    // is 1e-6 m and rad unless --tolerance says otherwise.
+    r->tolerance = cmd->count("--tolerance") ? a->tolerance : 1e-6;
+    run_solve_robot(*r);
+  });
 }
 
 }  // namespace innik::cli

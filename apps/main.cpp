@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   innik::cli::add_plot_command(app);
   innik::cli::add_refit_command(app);
   innik::cli::add_ablate_command(app);
+  innik::cli::add_bench_ik_command(app);
   // CLI11 would only say "a subcommand is required" for `innik fly`.
   if (argc > 1) {
     const std::string first = argv[1];

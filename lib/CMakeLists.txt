@@ -24,6 +24,8 @@ add_library(innik
   src/solve/restarts.cpp
   src/solve/bounded_lm_ik.cpp
   src/solve/slsqp_ik.cpp
+  src/solve/kdl_ik.cpp
+  src/solve/model_free.cpp
   src/solve/solutions.cpp
   src/solve/solver.cpp
   src/train/bidirectional.cpp

@@ -37,6 +37,7 @@ innik_add_test(train/train)
 innik_add_test(solve/refine)
 innik_add_test(solve/bounded_lm)
 innik_add_test(solve/restarts)
+innik_add_test(solve/spatial_solvers)
 innik_add_test(solve/newton)
 innik_add_test(density/mmd)
 innik_add_test(solve/solver)
@@ -69,6 +70,10 @@ endif()
 
 # The command line as a real process (needs the innik binary).
 if(TARGET innik_cli)
+  innik_add_test(cli/spatial_cli)
+  add_dependencies(innik_spatial_cli_test innik_cli)
+  target_compile_definitions(innik_spatial_cli_test PRIVATE
+    INNIK_CLI_PATH="$<TARGET_FILE:innik_cli>")
   innik_add_test(cli/cli_bad_input)
   add_dependencies(innik_cli_bad_input_test innik_cli)
   target_compile_definitions(innik_cli_bad_input_test PRIVATE

@@ -15,21 +15,6 @@ void Robot::check_theta(const Eigen::VectorXd& theta, const char* arg) const {
   }
 }
 
-void Robot::pose_error(const double* theta, const double* target, double* e,
-                       double* J_e_theta) const {
-  // The error is the pose difference, so its Jacobian is the pose's.
-  evaluate(theta, e, J_e_theta);
-  for (int i = 0; i < pose_dim(); ++i) e[i] -= target[i];
-}
-
-Eigen::VectorXd Robot::lower_limits() const {
-  return Eigen::VectorXd::Constant(dof(), -std::numeric_limits<double>::infinity());
-}
-
-Eigen::VectorXd Robot::upper_limits() const {
-  return Eigen::VectorXd::Constant(dof(), std::numeric_limits<double>::infinity());
-}
-
 Eigen::VectorXd Robot::forward(const Eigen::VectorXd& theta) const {
   check_theta(theta, "theta");
   Eigen::VectorXd pose(pose_dim());

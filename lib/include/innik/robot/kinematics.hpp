@@ -36,12 +36,6 @@ class Robot {
   // Pointers must not alias; J_pose_theta may be null. Never allocates.
   virtual void evaluate(const double* theta, double* pose, double* J_pose_theta) const = 0;
 
-  virtual int error_dim() const { return pose_dim(); }   // 2 planar, 6 full spatial pose, 3 position-only
-  // e(θ; target) (error_dim) and optionally J = de/dθ (row-major error_dim × dof; may be null).
-  // Default: evaluate(θ) − target. SpatialChain: [p − p*; log(R*ᵀR)] (m, rad) with weights.
-  virtual void pose_error(const double* theta, const double* target, double* e, double* J_e_theta) const;
-  virtual Eigen::VectorXd lower_limits() const; virtual Eigen::VectorXd upper_limits() const;  // ±inf unbounded
-
   // Convenience forms; they check sizes and throw std::invalid_argument
   // naming the argument.
   Eigen::VectorXd forward(const Eigen::VectorXd& theta) const;
