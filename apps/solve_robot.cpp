@@ -7,23 +7,21 @@
 
 #include "common.hpp"
 #include "innik/eval/bench_ik.hpp"
+#include "innik/robot/pose_target.hpp"
 #include "innik/solve/model_free.hpp"
 
 namespace innik::cli {
 
 Eigen::VectorXd parse_spatial_pose(const std::string& text, const Robot& robot) {
-  Eigen::VectorXd pose = parse_pose(text, robot.pose_dim());
-  if (pose.size() == 7) {
-    const double norm = pose.tail(4).norm();
-    if (!(std::abs(norm - 1) <= 1e-3)) {
-      throw std::invalid_argument(
-          "--pose: the quaternion qw,qx,qy,qz must be a unit quaternion "
-          "(norm within 1e-3 of 1), got norm " +
-          std::to_string(norm));
-    }
-    pose.tail(4) /= norm;
+  // One place checks and normalises targets (robot/pose_target.hpp).
+  const PoseTarget target = parse_pose_target(text, "--pose");
+  if (target.values.size() != robot.pose_dim()) {
+    throw std::invalid_argument("--pose: this chain's task takes " +
+                                std::to_string(robot.pose_dim()) + " values (" +
+                                (robot.pose_dim() == 7 ? "x,y,z,qw,qx,qy,qz" : "x,y,z") +
+                                "), got " + std::to_string(target.values.size()));
   }
-  return pose;
+  return target.values;
 }
 
 void run_solve_robot(const SolveRobotArgs& a) {

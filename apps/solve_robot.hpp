@@ -20,9 +20,10 @@ struct SolveRobotArgs {
 
 void run_solve_robot(const SolveRobotArgs& a);
 
-// Parses --pose for robot: x,y,z (position-only task) or
-// x,y,z,qw,qx,qy,qz, the quaternion normalised when its norm is within 1e-3
-// of 1 and refused otherwise. Throws std::invalid_argument naming --pose.
+// Parses --pose for robot with parse_pose_target: x,y,z (position-only
+// task) or x,y,z,qw,qx,qy,qz, the quaternion normalised when its norm is
+// within 1e-3 of 1 and refused otherwise; the count must be the task's.
+// Throws std::invalid_argument naming --pose.
 Eigen::VectorXd parse_spatial_pose(const std::string& text, const Robot& robot);
 
 }  // namespace innik::cli

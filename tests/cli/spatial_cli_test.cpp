@@ -126,7 +126,7 @@ TEST(SpatialCliBadInput, RejectedWithOneLine) {
   expect_rejected({"bench-ik", "--robot", kPanda, "--timeout-ms", "-1"}, "--timeout-ms");
   expect_rejected({"bench-ik", "--robot", kPanda, "--solvers", "bounded-lm,trac"}, "--solvers");
   expect_rejected({"solve", "--robot", kPanda, "--pose", "1,2,3"}, "--pose");
-  expect_rejected({"solve", "--robot", kPanda, "--pose", "0.4,0,0.5,2,0,0,0"}, "quaternion");
+  expect_rejected({"solve", "--robot", kPanda, "--pose", "0.4,0,0.5,2,0,0,0"}, "--pose");
   expect_rejected({"solve", "--robot", kPanda, "--pose", "0.4,0,0.5,nan,0,0,0"}, "--pose");
   expect_rejected({"solve", "--robot", kPanda, "--pose", "0.4,0,0.5,1,0,0,0", "--solver", "x"},
                   "--solver");

@@ -18,7 +18,7 @@ std::unique_ptr<LocalIk> make_model_free_ik(const std::string& name,
   // 25 iterations per start: a start that has not converged by then is
   // rarely worth more than a fresh one (bench-ik, Panda, 1000 targets on a
   // loaded machine: 15 → 98.8 %, 25 → 99.8 %, 40 → 99.7 %, 100 → 99.4 %
-  // solved within 5 ms; docs/spatial-solvers.md).
+  // solved within 5 ms; docs/spatial.md).
   if (name == "bounded-lm") return make_bounded_lm_ik(robot, tolerance, 25);
   if (name == "newton") return make_newton_ik(robot, tolerance);
   if (name == "slsqp") return make_slsqp_ik(robot, tolerance);
