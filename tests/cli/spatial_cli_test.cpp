@@ -133,7 +133,7 @@ TEST(SpatialCliBadInput, RejectedWithOneLine) {
   expect_rejected({"solve", "--pose", "0.4,0,0.5,1,0,0,0"}, "--robot");
   expect_rejected(
       {"solve", "--robot", kPanda, "--position-only", "--pose", "0.4,0,0.5", "--solver", "kdl-lma"},
-      "kdl-lma");
+      "KDL");
 }
 
 }  // namespace
