@@ -8,6 +8,7 @@ add_library(innik
   src/density/mmd.cpp
   src/eval/metrics.cpp
   src/eval/solution_metrics.cpp
+  src/model/float_range.cpp
   src/model/model.cpp
   src/nn/inn.cpp
   src/robot/kinematics.cpp

@@ -5,6 +5,8 @@
 
 #include <cstdio>
 #include <fstream>
+#include <iterator>
+#include <string>
 
 #include "innik/core/file_error.hpp"
 
@@ -250,6 +252,23 @@ TEST_F(DatasetFile, LoadOrGenerateReusesOnlyMatchingCache) {
   const DataSplits c = load_or_generate_dataset(path_, arm, prior, small(6));
   EXPECT_NE(bytes_of(a.train.theta), bytes_of(c.train.theta));
   EXPECT_EQ(load_dataset(path_).seed, 6u);
+}
+
+// A file that is not a cache (a model named by mistake) is refused and left
+// as it was, never overwritten with a dataset (issue 17, case 2).
+TEST_F(DatasetFile, LoadOrGenerateNeverOverwritesAFileThatIsNotACache) {
+  const PlanarChain arm = paper_arm(4);
+  const JointPrior prior = JointPrior::paper(4);
+  const std::string not_a_cache = "a model, say: not a dataset";
+  { std::ofstream(path_, std::ios::binary) << not_a_cache; }
+  try {
+    load_or_generate_dataset(path_, arm, prior, small(5));
+    ADD_FAILURE() << "a file that is not a cache was accepted";
+  } catch (const FileError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("not overwritten"));
+  }
+  std::ifstream in(path_, std::ios::binary);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), not_a_cache);
 }
 
 }  // namespace

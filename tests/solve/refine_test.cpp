@@ -198,6 +198,24 @@ TEST_P(RefineTest, TargetAtBoundaryOfReach) {
   }
 }
 
+// Exactly at full reach from seeds near the (singular) stretched solution,
+// as a trained INN gives them: convergence is linear there, so a stopping
+// rule on the absolute cost change ended TinySolver at error 6.6e-9, 0/10
+// converged (issue 17, case 10). Both backends must reach the tolerance.
+TEST_P(RefineTest, FullReachFromNearbySeedsConverges) {
+  const PlanarChain arm = paper_arm(dof());
+  const double pose[2] = {arm.reach(), 0.0};
+  Rng rng(17);
+  for (int i = 0; i < 20; ++i) {
+    std::vector<double> seed(dof()), out(dof());
+    for (double& v : seed) v = 0.2 * rng.normal();
+    const RefineSummary s =
+        refine(arm, nullptr, pose, seed.data(), out.data(), with_backend(backend()));
+    EXPECT_TRUE(s.converged) << s.brief_report();
+    EXPECT_LE(fk_error(arm, out, pose), 1e-9);
+  }
+}
+
 // Seeds at the arm's singular configurations: stretched straight (every
 // joint 0, the Jacobian has rank 1) and folded back (alternating π, where
 // the links overlap). Refinement must stay finite, never end worse than it

@@ -231,7 +231,11 @@ TEST(Train, ResumeAfterCallbackStopMatchesStraightRun) {
   EXPECT_EQ(s1.checkpoint, ckpt.path());
   ASSERT_TRUE(std::filesystem::exists(ckpt.path()));
   // Written atomically: no temporary file is left beside it.
-  EXPECT_FALSE(std::filesystem::exists(ckpt.path() + ".tmp." + std::to_string(::getpid())));
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::filesystem::path(ckpt.path()).parent_path())) {
+    EXPECT_EQ(entry.path().string().rfind(ckpt.path() + ".tmp.", 0), std::string::npos)
+        << entry.path();
+  }
   expect_same_history(std::vector<EpochReport>(sa.history.begin(), sa.history.begin() + 2),
                       s1.history);
 

@@ -12,6 +12,9 @@ namespace innik::detail {
 // half-written one. Throws FileError naming the path on failure.
 void write_file_atomically(const std::string& path, std::string_view bytes);
 
+// See innik::check_writable_file (write_file.hpp).
+void check_writable_file(const std::string& path);
+
 // Reads the whole file; throws FileError naming the path when it is missing,
 // a directory, or unreadable.
 std::string read_whole_file(const std::string& path);

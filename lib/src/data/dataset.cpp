@@ -1,5 +1,7 @@
 #include "innik/data/dataset.hpp"
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -283,8 +285,14 @@ DataSplits load_or_generate_dataset(const std::string& path, const Robot& robot,
           cached.validation.size() == options.validation && cached.test.size() == options.test) {
         return cached;
       }
-    } catch (const FileError&) {
-      // Missing or unusable cache: regenerate below and replace it.
+    } catch (const FileError& e) {
+      // A missing cache is made below; a file that is not one (a model, a
+      // typo naming other work) is never overwritten.
+      struct stat st;
+      if (::stat(path.c_str(), &st) == 0) {
+        throw FileError(path, "exists but is not a usable dataset cache (" + e.problem() +
+                                  "); not overwritten: remove it or choose another file");
+      }
     }
   }
   DataSplits data = generate_dataset(robot, prior, options);

@@ -73,6 +73,7 @@
 #include "innik/core/file_error.hpp"
 #include "innik/core/version.hpp"
 #include "innik/density/gaussian_mixture.hpp"
+#include "model/float_range.hpp"
 
 namespace innik {
 namespace {
@@ -587,6 +588,11 @@ IkModel decode_checked(std::string_view bytes, const std::string& path) {
     model.validate();
   } catch (const std::invalid_argument& e) {
     throw decoder.fail(std::string("inconsistent model: ") + e.what());
+  }
+  try {
+    detail::check_float_range(model);
+  } catch (const std::invalid_argument& e) {
+    throw decoder.fail(std::string("values overflow the float network: ") + e.what());
   }
   return model;
 }

@@ -130,14 +130,14 @@ int run_tiny_sized(const Residuals& residuals, bool stop_at_margin, const Refine
   ceres::TinySolver<TinyFunction<R, N>> solver;
   // TinySolver's loop runs iterations 1 .. max_num_iterations − 1.
   solver.options.max_num_iterations = options.max_iterations + 1;
-  solver.options.function_tolerance = options.function_tolerance;
-  if (!stop_at_margin) {
-    // The pull stage: TinySolver's test is absolute in ‖r‖², so scale the
-    // relative kPullFunctionTolerance by the initial ‖r‖².
-    Eigen::Matrix<double, R, 1> r(residuals.num_residuals());
-    residuals.evaluate(theta, r.data(), nullptr);
-    solver.options.function_tolerance = kPullFunctionTolerance * r.squaredNorm();
-  }
+  // TinySolver's cost-change test is absolute in ‖r‖²; both stages scale
+  // their relative tolerance by the initial ‖r‖². An absolute 1e-16 stopped
+  // the polish at 6.6e-9 where convergence is linear (a stretched arm at
+  // full reach): every cost change there is below 1e-16.
+  Eigen::Matrix<double, R, 1> r(residuals.num_residuals());
+  residuals.evaluate(theta, r.data(), nullptr);
+  solver.options.function_tolerance =
+      (stop_at_margin ? options.function_tolerance : kPullFunctionTolerance) * r.squaredNorm();
   solver.options.gradient_tolerance = options.gradient_tolerance;
   solver.options.parameter_tolerance = options.parameter_tolerance;
   // cost = ½‖r‖²; with the pull on, r holds more than the pose error, so

@@ -66,7 +66,9 @@ DataSplits decode_dataset(std::string_view bytes, const std::string& path_for_er
 
 // Loads `path` when it holds exactly the dataset that these arguments would
 // generate, otherwise generates it and (when path is not empty) writes it.
-// A file that is unreadable or made with other settings is replaced.
+// A cache made with other settings is replaced; a file that exists but does
+// not load as a cache (a model, a truncated file) throws FileError and is
+// left as it is.
 DataSplits load_or_generate_dataset(const std::string& path, const Robot& robot,
                                     const JointPrior& prior, const DatasetOptions& options);
 

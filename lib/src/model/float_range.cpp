@@ -1,0 +1,65 @@
+#include "model/float_range.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "innik/core/random.hpp"
+
+namespace innik::detail {
+namespace {
+
+// Inputs this large leave no headroom: one affine coupling multiplies by up
+// to e^clamp and adds a bias, and float ends at 3.4e38.
+constexpr double kMaxInput = 1e30;
+constexpr int kProbes = 32;
+constexpr std::uint64_t kProbeSeed = 0x5eedf10a7;
+
+std::string text(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+void check_input(const char* part, const char* what, double v) {
+  if (!std::isfinite(v) || std::abs(v) > kMaxInput) {
+    throw std::invalid_argument(std::string(part) + ": " + what + " " + text(v) +
+                                " is beyond the float network's range (|value| <= " +
+                                text(kMaxInput) + ")");
+  }
+}
+
+}  // namespace
+
+void check_float_range(const IkModel& model) {
+  const int n = model.robot->dof(), m = model.robot->pose_dim(), d = n - m;
+  Rng rng(kProbeSeed);
+  RowMat<float> theta(kProbes, n), x(kProbes, n), out(kProbes, n);
+  Eigen::VectorXd t(n), pose(m), z(d);
+  for (int i = 0; i < kProbes; ++i) {
+    model.prior.sample(rng, t.data());
+    model.robot->evaluate(t.data(), pose.data(), nullptr);
+    for (int c = 0; c < m; ++c) check_input("robot", "the pose of a prior draw has a value", pose[c]);
+    model.density->sample(rng, 1, pose.data(), z.data());
+    for (int c = 0; c < d; ++c) check_input("density", "a latent draw has a value", z[c]);
+    theta.row(i) = t.transpose().cast<float>();
+    x.row(i).head(m) = pose.transpose().cast<float>();
+    x.row(i).tail(d) = z.transpose().cast<float>();
+  }
+  Inn<float>::Workspace ws;
+  model.inn.forward(theta, out, ws);
+  if (!out.allFinite()) {
+    throw std::invalid_argument(
+        "inn: the network's forward pass overflows float on prior draws (weights or biases too "
+        "large)");
+  }
+  model.inn.inverse(x, out, ws);
+  if (!out.allFinite()) {
+    throw std::invalid_argument(
+        "inn: the network's inverse overflows float on draws of its density (weights or biases "
+        "too large)");
+  }
+}
+
+}  // namespace innik::detail
