@@ -1,6 +1,8 @@
 add_executable(innik_cli
   main.cpp
   common.cpp
+  memory.cpp
+  numbers.cpp
   cmd_data.cpp
   cmd_train.cpp
   cmd_eval.cpp

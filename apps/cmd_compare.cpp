@@ -10,6 +10,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -112,6 +113,13 @@ void run_compare(const CompareArgs& a) {
         {"lookup+refine", summarize_solutions(solve_each(lookup, poses, a.k), &targets)});
   }
 
+  for (const Row& r : rows) {
+    // Posterior MMD may be undefined (NaN: too few reference samples); a
+    // non-finite error is a failure, never printed as a result.
+    if (!std::isfinite(r.report.rmse)) {
+      throw std::runtime_error("compare: " + r.solver + " gave non-finite joints");
+    }
+  }
   if (a.json) {
     nlohmann::ordered_json j_rows = nlohmann::ordered_json::array();
     for (const Row& r : rows) j_rows.push_back(row_json(r));
@@ -190,8 +198,8 @@ void add_compare_command(CLI::App& app) {
   cmd->add_option("--model", a->model, "Model file")->required();
   cmd->add_option("--poses", a->poses, "Use the first N test poses")
       ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 31));
-  cmd->add_option("-k", a->k, "Solutions per pose")
-      ->check(CLI::Range(1, SolveOptions::kMaxSolutions));
+  cmd->add_option("-k", a->k, "Solutions per pose" (at most 1000: diversity and posterior MMD cost k^2 per pose; 1000 poses x k = 1000 take minutes)")
+      ->check(CLI::Range(1, kMaxMetricSolutions));
   cmd->add_option("--seed", a->seed,
                   "Seed of the latent draws, the Newton-Raphson starts "
                   "and the reference posterior")

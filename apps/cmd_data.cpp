@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "innik/data/dataset.hpp"
+#include "memory.hpp"
 
 namespace innik::cli {
 namespace {
@@ -30,6 +31,8 @@ nlohmann::json stats_json(const ColumnStats& s) {
 void run_data(const DataArgs& args) {
   if (!args.out.empty()) check_output_path("--out", args.out);
   const PlanarChain arm = paper_arm(args.dof);
+  check_memory("--samples " + std::to_string(args.samples),
+               dataset_bytes(args.samples, args.dof, arm.pose_dim()));
   const JointPrior prior = JointPrior::paper(args.dof);
   DatasetOptions options;
   options.samples = args.samples;

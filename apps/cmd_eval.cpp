@@ -1,5 +1,8 @@
 // innik eval: the paper's evaluation protocol on a model's test split.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <stdexcept>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -8,6 +11,7 @@
 #include "density_option.hpp"
 #include "innik/eval/metrics.hpp"
 #include "innik/train/expost.hpp"
+#include "memory.hpp"
 
 namespace innik::cli {
 namespace {
@@ -33,6 +37,12 @@ nlohmann::json stats_json(const IkErrorStats& s) {
 
 void run_eval(const EvalArgs& a) {
   IkModel model = load_model(a.model);
+  const DatasetOptions d = dataset_options_of(model);
+  const std::int64_t poses = a.poses > 0 ? std::min(a.poses, d.test) : d.test;
+  // Targets, latents, joints and errors of every (pose, sample) row at once.
+  check_memory("--samples-per-pose " + std::to_string(a.samples_per_pose) + " x " +
+                   std::to_string(poses) + " test poses",
+               double(poses) * a.samples_per_pose * (2.0 * model.dof() + 2) * sizeof(double));
   const DataSplits data = dataset_of(model);
   if (!a.refit.empty()) {
     model.density =
@@ -43,6 +53,11 @@ void run_eval(const EvalArgs& a) {
   o.max_poses = a.poses;
   o.seed = a.seed;
   const EvalReport r = evaluate_model(model, data.test, o);
+  for (const IkErrorStats* st : {&r.own_density, &r.standard_normal, &r.oracle_z}) {
+    if (!std::isfinite(st->rmse) || !std::isfinite(r.forward_rmse)) {
+      throw std::runtime_error("eval: the model gives non-finite joints on its test poses");
+    }
+  }
   // Models that sample N(0, I) (INN 1) are also scored with a Gaussian fitted
   // ex post to their latents, for comparison with INN 2.
   double rmse_expost = -1;

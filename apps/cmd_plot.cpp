@@ -40,14 +40,13 @@ std::string stem(const std::string& path) {
   return dot == std::string::npos || dot == 0 ? name : name.substr(0, dot);
 }
 
-// The output is checked before the work, so a typo does not cost a run.
-void check_out(const std::string& out) {
+// The output is checked before the work, so a typo does not cost a run,
+// and no plot replaces one of its models.
+void check_out(const std::string& out, const std::vector<std::string>& models) {
   if (out.empty()) throw std::invalid_argument("--out: no file name given");
-  const auto slash = out.find_last_of('/');
-  const std::string dir = slash == std::string::npos ? "." : out.substr(0, slash + 1);
-  if (dir.empty() || ::access(dir.c_str(), W_OK) != 0) {
-    throw FileError(out, "cannot write there (directory " + dir + " missing or not writable)");
-  }
+  std::vector<NamedPath> inputs;
+  for (const std::string& m : models) inputs.emplace_back("--model", m);
+  check_output_path("--out", out, inputs);
 }
 
 void write_svg(const std::string& out, const Svg& svg) {
@@ -128,7 +127,7 @@ void draw_arm_panel(Svg& svg, double left, const PlanarChain& arm, const Eigen::
 }
 
 void run_solutions(const SolutionsArgs& a) {
-  check_out(a.out);
+  check_out(a.out, {a.model});
   if (a.k < 1 || a.k > SolveOptions::kMaxSolutions) {
     throw std::invalid_argument("-k: must be in 1.." + std::to_string(SolveOptions::kMaxSolutions) +
                                 ", got " + std::to_string(a.k));
@@ -262,7 +261,7 @@ void draw_curves(Axes& ax, const std::vector<Curve>& curves, bool loss_panel, bo
 }
 
 void run_training(const TrainingArgs& a) {
-  check_out(a.out);
+  check_out(a.out, a.models);
   if (!a.labels.empty() && a.labels.size() != a.models.size()) {
     throw std::invalid_argument("--label: give one per --model (" +
                                 std::to_string(a.models.size()) + " models, " +
@@ -330,7 +329,7 @@ std::vector<Eigen::Vector2d> ellipse(const Eigen::VectorXd& mean, const Eigen::M
 }
 
 void run_latents(const LatentsArgs& a) {
-  check_out(a.out);
+  check_out(a.out, {a.model});
   if (a.k < 1 || a.k > SolveOptions::kMaxSolutions) {
     throw std::invalid_argument("-k: must be in 1.." + std::to_string(SolveOptions::kMaxSolutions) +
                                 ", got " + std::to_string(a.k));

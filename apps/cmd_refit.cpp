@@ -24,6 +24,9 @@ struct RefitArgs {
 
 void run_refit(const RefitArgs& a) {
   if (a.out.empty()) throw std::invalid_argument("--out: a model file name is required");
+  // --out may be --model: the model is read whole, refitted and replaced
+  // atomically, by design (see --help).
+  check_output_path("--out", a.out);
   const ExPostDensitySpec spec = density_spec_from_cli(a.density, a.seed, a.samples);
   IkModel model = load_model(a.model);
   const DataSplits data = dataset_of(model);

@@ -56,6 +56,15 @@ TrainArgs recipe(const std::string& method, int dof, bool quick, const std::stri
 void run_reproduce(const ReproduceArgs& a) {
   namespace fs = std::filesystem;
   std::string dir = a.models;
+  // --quick's private directory goes when the command ends, however it ends
+  // (a second Ctrl-C exits at once and leaves it: that one is immediate).
+  struct RemoveOnExit {
+    std::string path;
+    ~RemoveOnExit() {
+      std::error_code ignored;
+      if (!path.empty()) fs::remove_all(path, ignored);
+    }
+  } temporary;
   if (a.quick) {
     // A fresh private directory: concurrent --quick runs never share models.
     std::string tmpl = (fs::temp_directory_path() / "innik-reproduce-XXXXXX").string();
@@ -64,11 +73,12 @@ void run_reproduce(const ReproduceArgs& a) {
                                fs::temp_directory_path().string());
     }
     dir = tmpl;
+    temporary.path = tmpl;
+  } else if (!fs::is_directory(dir)) {
+    // A typo must not start nine trainings (hours) in a new directory.
+    throw std::invalid_argument("--models: '" + dir + "' is not a directory" +
+                                (fs::exists(dir) ? "" : " (create it to train the models there)"));
   }
-  if (fs::exists(dir) && !fs::is_directory(dir)) {
-    throw std::invalid_argument("--models: '" + dir + "' is not a directory");
-  }
-  fs::create_directories(dir);
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<Cell> cells;
   for (const char* method : {"bidirectional", "expost-literal", "expost"}) {
@@ -79,7 +89,11 @@ void run_reproduce(const ReproduceArgs& a) {
       c.path = dir + "/planar" + std::to_string(dof) + "-" + method + ".innik";
       if (a.quick || a.retrain || !fs::exists(c.path)) {
         std::fprintf(stderr, "innik reproduce: training %s\n", c.path.c_str());
-        run_train(recipe(method, dof, a.quick, c.path));
+        TrainArgs t = recipe(method, dof, a.quick, c.path);
+        // An interrupted reproduce continues where its checkpoint left off.
+        if (!a.quick && fs::exists(c.path + ".ckpt")) t.resume = c.path + ".ckpt";
+        t.continue_hint = "run the same innik reproduce again to continue";
+        run_train(t);
         c.trained_now = true;
       }
       const IkModel model = load_model(c.path);

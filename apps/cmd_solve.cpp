@@ -1,5 +1,7 @@
 // innik solve: k solutions for one target pose from a model.
+#include <cmath>
 #include <cstdio>
+#include <stdexcept>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -29,6 +31,14 @@ void run_solve(const SolveArgs& a) {
   o.seed = a.seed;
   const IkSolver solver(model, o);
   const Solutions s = solver.solve(pose, a.k);
+  for (const Solution& x : s.solutions) {
+    // A non-finite result is an error, never a solution (nor "null").
+    if (!x.joints.allFinite() || !x.seed.allFinite() || !std::isfinite(x.error) ||
+        !std::isfinite(x.seed_error)) {
+      throw std::runtime_error("solve: the model gave non-finite joints for --pose " + a.pose +
+                               "; no solution");
+    }
+  }
   if (a.json) {
     nlohmann::json rows = nlohmann::json::array();
     for (const Solution& x : s.solutions) {

@@ -1,6 +1,8 @@
 // innik train: train an INN on the paper's dataset, fit the ex-post density,
 // write one model file.
 #include <cstdio>
+#include <filesystem>
+#include <limits>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -10,6 +12,7 @@
 #include "innik/eval/metrics.hpp"
 #include "innik/train/expost.hpp"
 #include "innik/train/train.hpp"
+#include "memory.hpp"
 #include "train_command.hpp"
 
 namespace innik::cli {
@@ -62,6 +65,23 @@ std::string format_seconds(double s) {
   return buf;
 }
 
+// Every file the run will write, checked before any work: none replaces a
+// device or one of the run's inputs, every name fits, and an interrupted
+// run's checkpoint is never deleted by a fresh run.
+void check_train_paths(const TrainArgs& a, const std::string& checkpoint) {
+  check_output_path("--out", a.out,
+                    {{"--resume", a.resume}, {"--data-cache", a.data_cache}, {"--checkpoint", checkpoint}});
+  check_output_path("--checkpoint", checkpoint, {{"--data-cache", a.data_cache}});
+  if (!a.data_cache.empty()) check_output_path("--data-cache", a.data_cache, {{"--resume", a.resume}});
+  std::error_code ec;
+  if (std::filesystem::exists(checkpoint, ec) &&
+      (a.resume.empty() || !std::filesystem::equivalent(checkpoint, a.resume, ec))) {
+    throw std::invalid_argument("--checkpoint: " + checkpoint +
+                                " exists (an unfinished run?): continue it with --resume " +
+                                checkpoint + ", or delete it to start afresh");
+  }
+}
+
 }  // namespace
 
 void run_train(const TrainArgs& a) {
@@ -96,12 +116,9 @@ void run_train(const TrainArgs& a) {
   o.seed = a.seed;
   o.threads = a.threads;
   o.checkpoint_path = a.checkpoint.empty() ? a.out + ".ckpt" : a.checkpoint;
-  if (o.checkpoint_path == a.out) {
-    throw std::invalid_argument("--checkpoint: must differ from --out (" + a.out + ")");
-  }
-  check_output_path("--out", a.out);
-  check_output_path("--checkpoint", o.checkpoint_path);
-  if (!a.data_cache.empty()) check_output_path("--data-cache", a.data_cache);
+  check_train_paths(a, o.checkpoint_path);
+  check_memory("--samples " + std::to_string(a.samples),
+               dataset_bytes(a.samples, a.dof, robot->pose_dim()));
   o.checkpoint_minutes = a.checkpoint_minutes;
   o.resume_from = a.resume;
   set_optimizer(a.optimizer, o);
@@ -165,16 +182,22 @@ void run_train(const TrainArgs& a) {
   if (summary.termination == TrainTermination::kFailure && !failed && !a.quiet) {
     std::fprintf(stderr, "innik: warning: %s\n", summary.brief_report().c_str());
   }
-  if (stopped || failed || summary.termination == TrainTermination::kNonFinite) {
-    std::fprintf(stderr, "innik: training %s: %s\n", train_termination_name(summary.termination),
-                 summary.brief_report().c_str());
-    if (!summary.checkpoint.empty()) {
-      std::fprintf(stderr, "innik: checkpoint %s; continue with --resume %s\n",
-                   summary.checkpoint.c_str(), summary.checkpoint.c_str());
-    }
-    if (stopped) std::exit(130);
+  const std::string resume_hint =
+      summary.checkpoint.empty()
+          ? std::string()
+          : "; checkpoint " + summary.checkpoint + " (" +
+                (a.continue_hint.empty() ? "continue with --resume " + summary.checkpoint
+                                         : a.continue_hint) +
+                ")";
+  if (stopped) {
+    std::fprintf(stderr, "innik: training %s: %s%s\n", train_termination_name(summary.termination),
+                 summary.brief_report().c_str(), resume_hint.c_str());
+    throw ExitStatus(130);
+  }
+  if (failed || summary.termination == TrainTermination::kNonFinite) {
+    // One error, one line: main() prints it.
     throw std::runtime_error(std::string("training ") + (failed ? "failed: " : "diverged: ") +
-                             summary.message);
+                             summary.message + resume_hint);
   }
 
   // Step 2 (paper Sec. 3): fit the density to z = g_z(θ) over the training set.
@@ -231,19 +254,29 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--clamp", a->clamp, "Soft clamp c of the log-scales");
   cmd->add_option("--epochs", a->epochs, "Epochs (Adam)")->check(CLI::Range(1, 1000000));
   cmd->add_option("--batch", a->batch, "Minibatch size")->check(CLI::Range(1, 1 << 20));
-  cmd->add_option("--lr", a->lr, "Peak learning rate (Adam)");
+  cmd->add_option("--lr", a->lr, "Peak learning rate (Adam)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--schedule", a->schedule, "constant, step or cosine");
-  cmd->add_option("--warmup", a->warmup, "Linear warm-up steps");
-  cmd->add_option("--clip", a->clip, "Clip the gradient norm to this (0: off)");
-  cmd->add_option("--weight-decay", a->weight_decay, "Decoupled weight decay");
-  cmd->add_option("--max-seconds", a->max_seconds, "Stop after this wall time (0: no limit)");
-  cmd->add_option("--w-supervised", a->w_supervised, "Weight of L_s (default: method's)");
-  cmd->add_option("--w-latent", a->w_latent, "Weight of L_r (default: method's)");
-  cmd->add_option("--w-rec", a->w_rec, "Weight of the reconstruction loss (default: method's)");
-  cmd->add_option("--w-logdet", a->w_logdet, "Weight of (log det J)^2 (default 0)");
+  cmd->add_option("--warmup", a->warmup, "Linear warm-up steps")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--clip", a->clip, "Clip the gradient norm to this (0: off)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--weight-decay", a->weight_decay, "Decoupled weight decay")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--max-seconds", a->max_seconds, "Stop after this wall time (0: no limit)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--w-supervised", a->w_supervised, "Weight of L_s (default: method's)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--w-latent", a->w_latent, "Weight of L_r (default: method's)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--w-rec", a->w_rec, "Weight of the reconstruction loss (default: method's)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--w-logdet", a->w_logdet, "Weight of (log det J)^2 (default 0)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--w-cycle", a->w_cycle,
                   "Weight of the inverse-consistency loss |f(g^-1([x, z_other])) - x|^2 "
-                  "(default: method's)");
+                  "(default: method's)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--samples", a->samples, "Dataset size (paper: 2^20)")
       ->check(CLI::Range(std::int64_t{1000}, std::int64_t{1} << 31));
   cmd->add_option("--seed", a->seed, "Seed of the dataset, the weights and the shuffling")
@@ -255,13 +288,17 @@ void add_train_command(CLI::App& app) {
                   "conditional-gaussian, gmm[:K], conditional-gmm[:K] (EM mixtures on 65536 "
                   "training latents, K by BIC over 1..10 unless given), standard-normal "
                   "(default for bidirectional: INN 1)");
-  cmd->add_option("--w-forward", a->w_forward, "bidirectional: weight of L_y (default 5)");
-  cmd->add_option("--w-mmd-latent", a->w_mmd_latent, "bidirectional: weight of L_z (default 300)");
+  cmd->add_option("--w-forward", a->w_forward, "bidirectional: weight of L_y (default 5)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--w-mmd-latent", a->w_mmd_latent, "bidirectional: weight of L_z (default 300)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--w-mmd-backward", a->w_mmd_backward,
-                  "bidirectional: weight of L_x (default 300)");
+                  "bidirectional: weight of L_x (default 300)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--mmd-ramp", a->mmd_ramp,
                   "bidirectional: steps over which the MMD terms ramp up (-1: a quarter of "
-                  "training, 0: none)");
+                  "training, 0: none)")
+      ->check(CLI::Range(std::int64_t{-1}, std::numeric_limits<std::int64_t>::max()));
   cmd->add_option("--out", a->out, "Model file to write")->required();
   cmd->add_option("--checkpoint", a->checkpoint, "Checkpoint file (default: OUT.ckpt)");
   cmd->add_option("--checkpoint-minutes", a->checkpoint_minutes, "Minutes between checkpoints");

@@ -1,12 +1,18 @@
 #include "common.hpp"
 
+#include <sys/stat.h>
 #include <unistd.h>
 #include <cmath>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
+
+#include "innik/core/file_error.hpp"
+#include "innik/core/write_file.hpp"
+#include "memory.hpp"
 
 namespace innik::cli {
 namespace {
@@ -56,6 +62,10 @@ Eigen::VectorXd parse_pose(const std::string& text, int size) {
     if (!std::isfinite(v)) {
       throw std::invalid_argument("--pose: values must be finite, got '" + item + "'");
     }
+    if (std::abs(v) > std::numeric_limits<float>::max()) {
+      // The network runs in float: such a pose would become inf there.
+      throw std::invalid_argument("--pose: '" + item + "' is beyond the float range (3.4e38)");
+    }
     values.push_back(v);
   }
   if (static_cast<int>(values.size()) != size || text.empty() || text.back() == ',') {
@@ -65,32 +75,63 @@ Eigen::VectorXd parse_pose(const std::string& text, int size) {
   return Eigen::Map<Eigen::VectorXd>(values.data(), size);
 }
 
-void check_output_path(const std::string& option, const std::string& path) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) {
-    throw std::invalid_argument(option + ": '" + path + "' is a directory, expected a file name");
+namespace {
+
+bool same_file(const std::string& a, const std::string& b) {
+  struct stat sa, sb;
+  if (::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0) {
+    return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
   }
-  const fs::path parent = fs::path(path).parent_path();
-  if (!parent.empty() && !fs::is_directory(parent, ec)) {
-    throw std::invalid_argument(option + ": directory '" + parent.string() + "' of '" + path +
-                                "' does not exist");
+  // Not both there yet: the same name after normalising.
+  std::error_code ec1, ec2;
+  const auto ca = std::filesystem::weakly_canonical(a, ec1);
+  const auto cb = std::filesystem::weakly_canonical(b, ec2);
+  return !ec1 && !ec2 && ca == cb;
+}
+
+}  // namespace
+
+void check_output_path(const std::string& option, const std::string& path,
+                       const std::vector<NamedPath>& inputs) {
+  try {
+    check_writable_file(path);
+  } catch (const FileError& e) {
+    throw std::invalid_argument(option + ": " + e.what());
+  }
+  for (const auto& [input_option, input] : inputs) {
+    if (!input.empty() && same_file(path, input)) {
+      throw std::invalid_argument(option + ": '" + path + "' is also " + input_option +
+                                  "; a command never writes over its own input");
+    }
   }
 }
 
 DatasetOptions dataset_options_of(const IkModel& model) {
   DatasetOptions o;
+  auto count = [](const nlohmann::json& d, const char* key) {
+    const nlohmann::json& v = d.at(key);
+    if (!v.is_number_integer() || v.get<std::int64_t>() < 0) {
+      throw std::invalid_argument(std::string("dataset.") + key + " is " + v.dump() +
+                                  ", not a count");
+    }
+    return v.get<std::int64_t>();
+  };
   try {
     const auto recipe = nlohmann::json::parse(model.recipe_json);
     const auto& d = recipe.at("dataset");
-    o.samples = d.at("samples");
-    o.validation = d.at("validation");
-    o.test = d.at("test");
-    o.seed = d.at("seed");
+    o.samples = count(d, "samples");
+    o.validation = count(d, "validation");
+    o.test = count(d, "test");
+    if (!d.at("seed").is_number_unsigned()) throw std::invalid_argument("dataset.seed is not one");
+    o.seed = d.at("seed").get<std::uint64_t>();
   } catch (const std::exception& e) {
-    throw std::invalid_argument(std::string("model: its recipe lacks the dataset settings (") +
+    throw std::invalid_argument(std::string("model: its recipe lacks valid dataset settings (") +
                                 e.what() + ")");
   }
+  std::string why;
+  if (!o.is_valid(&why)) throw std::invalid_argument("model: its recipe's dataset: " + why);
+  check_memory("model: its recipe's dataset of " + std::to_string(o.samples) + " samples",
+               dataset_bytes(o.samples, model.dof(), model.pose_dim()));
   return o;
 }
 

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "innik/data/dataset.hpp"
@@ -12,6 +13,19 @@
 #include "innik/solve/solutions.hpp"
 
 namespace innik::cli {
+
+// Ends the command with `status` once its message is printed (an
+// interrupted training: 130); main() returns it. Thrown, not exit(), so
+// that destructors (reproduce --quick's temporary directory) run.
+class ExitStatus : public std::exception {
+ public:
+  explicit ExitStatus(int status) : status_(status) {}
+  int status() const { return status_; }
+  const char* what() const noexcept override { return "exit"; }
+
+ private:
+  int status_;
+};
 
 // Set by SIGINT/SIGTERM once install_interrupt_handlers() ran; a second
 // signal ends the process at once.
@@ -38,10 +52,23 @@ std::vector<Solutions> solve_each(const Solver& solver, const RowMatrixXd& poses
 // holds exactly `size` finite numbers.
 Eigen::VectorXd parse_pose(const std::string& text, int size);
 
-// Throws std::invalid_argument naming `option` unless `path` can be written:
-// not a directory, in a directory that exists. Checked before long work so
-// that a typo does not cost a whole training run.
-void check_output_path(const std::string& option, const std::string& path);
+// The most solutions per pose compare and ablate score: their diversity and
+// posterior-MMD metrics compare a pose's k solutions pairwise (k = 16000
+// took 31 s for one pose); 1000 keeps a default run of 1000 poses within
+// minutes.
+constexpr int kMaxMetricSolutions = 1000;
+
+// An option and the file it names.
+using NamedPath = std::pair<std::string, std::string>;
+
+// Throws std::invalid_argument naming `option` unless `path` can be written
+// (innik::check_writable_file: a regular file or none, in a writable
+// directory, its name and temporary name within NAME_MAX and PATH_MAX) and
+// is none of the command's `inputs` (the same file by device and inode, or
+// the same absolute path). Checked before any work, so that a typo costs
+// neither a training run nor an input file.
+void check_output_path(const std::string& option, const std::string& path,
+                       const std::vector<NamedPath>& inputs = {});
 
 // The dataset settings a model was trained with (its recipe's "dataset"),
 // and the dataset they generate.

@@ -7,7 +7,9 @@
 #include <Eigen/Core>
 
 #include "commands.hpp"
+#include "common.hpp"
 #include "innik/core/version.hpp"
+#include "numbers.hpp"
 
 int main(int argc, char** argv) {
   // One GEMM thread unless a command asks for more (train --threads): the
@@ -28,6 +30,7 @@ int main(int argc, char** argv) {
   innik::cli::add_plot_command(app);
   innik::cli::add_refit_command(app);
   innik::cli::add_ablate_command(app);
+  innik::cli::check_numbers_strictly(app);
   // CLI11 would only say "a subcommand is required" for `innik fly`.
   if (argc > 1) {
     const std::string first = argv[1];
@@ -51,6 +54,8 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
+  } catch (const innik::cli::ExitStatus& e) {
+    return e.status();
   } catch (const CLI::ParseError& e) {
     std::cerr << "innik: " << e.what() << " (see innik --help)\n";
     return 2;

@@ -27,6 +27,9 @@ struct TrainArgs {
   std::string out, checkpoint, resume, data_cache;
   double checkpoint_minutes = 10;
   bool json = false, quiet = false;
+  // How to continue an interrupted run, in its messages (default:
+  // "continue with --resume CHECKPOINT"; reproduce has its own).
+  std::string continue_hint;
   // adam, nlopt:ALGORITHM (lbfgs, mma, ccsaq, tnewton, var2, slsqp) or
   // adam+nlopt:ALGORITHM; NLopt's rounds, samples and evaluations per round.
   std::string optimizer = "adam";

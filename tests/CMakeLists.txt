@@ -26,6 +26,7 @@ innik_add_test(density/gaussian_mixture)
 innik_add_test(nn/nn)
 innik_add_test(nn/inn)
 innik_add_test(model/model)
+innik_add_test(model/float_range)
 innik_add_test(train/losses)
 innik_add_test(train/optim)
 innik_add_test(train/train)
@@ -65,6 +66,10 @@ if(TARGET innik_cli)
   innik_add_test(cli/cli_bad_input)
   add_dependencies(innik_cli_bad_input_test innik_cli)
   target_compile_definitions(innik_cli_bad_input_test PRIVATE
+    INNIK_CLI_PATH="$<TARGET_FILE:innik_cli>")
+  innik_add_test(cli/cli_reliability)
+  add_dependencies(innik_cli_reliability_test innik_cli)
+  target_compile_definitions(innik_cli_reliability_test PRIVATE
     INNIK_CLI_PATH="$<TARGET_FILE:innik_cli>")
   # Signals and kills of real innik processes; same-seed runs compared.
   foreach(mode sigint sigterm sigkill-save determinism)

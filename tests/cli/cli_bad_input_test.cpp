@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_process.hpp"
 #include "innik/solve/solver.hpp"
 
 namespace innik {
@@ -24,66 +25,6 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::Not;
-
-struct Outcome {
-  int status = -1;     // exit status, or 128 + signal
-  std::string output;  // stdout and stderr together
-};
-
-// Runs the built innik with `args`; stdout and stderr go to one pipe.
-Outcome run_innik(const std::vector<std::string>& args) {
-  int fds[2];
-  if (::pipe(fds) != 0) throw std::runtime_error("pipe failed");
-  const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error("fork failed");
-  if (pid == 0) {
-    ::dup2(fds[1], 1);
-    ::dup2(fds[1], 2);
-    ::close(fds[0]);
-    ::close(fds[1]);
-    std::vector<char*> argv;
-    std::string program = INNIK_CLI_PATH;
-    argv.push_back(program.data());
-    std::vector<std::string> copy = args;
-    for (std::string& a : copy) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    ::execv(program.c_str(), argv.data());
-    ::_exit(127);
-  }
-  ::close(fds[1]);
-  Outcome r;
-  char buf[4096];
-  ssize_t n;
-  while ((n = ::read(fds[0], buf, sizeof buf)) > 0)
-    r.output.append(buf, static_cast<std::size_t>(n));
-  ::close(fds[0]);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  return r;
-}
-
-std::string joined(const std::vector<std::string>& args) {
-  std::string s = "innik";
-  for (const auto& a : args) s += " '" + a + "'";
-  return s;
-}
-
-int g_cases = 0;  // bad inputs tried, printed at the end (docs/reliability.md)
-
-// Exit status 2, exactly one line of output, naming `keyword`.
-void expect_rejected(const std::vector<std::string>& args, const std::string& keyword) {
-  ++g_cases;
-  const Outcome r = run_innik(args);
-  SCOPED_TRACE(joined(args) + "\n" + r.output);
-  EXPECT_EQ(r.status, 2);
-  EXPECT_THAT(r.output, HasSubstr(keyword));
-  ASSERT_FALSE(r.output.empty());
-  EXPECT_EQ(r.output.back(), '\n');
-  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << "more than one line";
-  EXPECT_THAT(r.output, Not(HasSubstr("terminate called")));
-  EXPECT_THAT(r.output, Not(HasSubstr("what():")));
-}
 
 std::string read_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -283,7 +224,7 @@ TEST_F(CliBadInput, Train) {
   expect_rejected(with(tiny_train(4, out), {"--epochs", "0"}), "--epochs");
   expect_rejected(with(tiny_train(4, out), {"--batch", "0"}), "--batch");
   expect_rejected(with(tiny_train(4, out), {"--threads", "0"}), "--threads");
-  expect_rejected(with(tiny_train(4, out), {"--max-seconds", "-1"}), "max_seconds");
+  expect_rejected(with(tiny_train(4, out), {"--max-seconds", "-1"}), "--max-seconds");
   expect_rejected(with(tiny_train(4, out), {"--checkpoint", out}), "--checkpoint");
   expect_rejected(with(tiny_train(4, out), {"--resume", path("missing.ckpt")}), "--resume");
   expect_rejected(with(tiny_train(4, out), {"--resume", path("garbage.innik")}), "garbage.innik");

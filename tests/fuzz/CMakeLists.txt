@@ -8,6 +8,7 @@ set(INNIK_FUZZ_TARGETS model dataset)
 
 add_executable(innik_fuzz_make_corpus make_corpus.cpp)
 target_link_libraries(innik_fuzz_make_corpus PRIVATE innik::innik)
+target_include_directories(innik_fuzz_make_corpus PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_options(innik_fuzz_make_corpus PRIVATE -Wall -Wextra)
 
 foreach(target IN LISTS INNIK_FUZZ_TARGETS)

@@ -1,7 +1,8 @@
 // Writes the fuzzers' seed corpus: small but real model files and dataset
 // caches, made by the library's own writers (save_model, save_dataset), one
 // per density kind and a few shapes, so that every decoder branch starts
-// from a valid file. Deterministic: rerunning rewrites the same bytes.
+// from a valid file, and files whose values overflow the float network
+// (issue 17). Deterministic: rerunning rewrites the same bytes.
 //
 //   innik_fuzz_make_corpus tests/fuzz/corpus
 #include <cstdio>
@@ -11,6 +12,7 @@
 #include "innik/data/dataset.hpp"
 #include "innik/density/gaussian_mixture.hpp"
 #include "innik/model/model.hpp"
+#include "overflow_models.hpp"
 
 namespace {
 
@@ -88,6 +90,12 @@ int main(int argc, char** argv) {
              tiny_model(4, 1, 3, 1, DensityKind::kGaussianMixture, false));
   save_model(dir + "/model/planar4-conditional-gmm.innik",
              tiny_model(4, 1, 2, 0, DensityKind::kConditionalGaussianMixture, false));
+  // Finite doubles that overflow the float network: the loader's range
+  // check must refuse each, whatever the mutations around it.
+  for (const auto& [name, model] : testing_support::float_overflow_models(
+           tiny_model(4, 2, 4, 1, DensityKind::kGaussian, false))) {
+    save_model(dir + "/model/overflow-" + name + ".innik", model);
+  }
   for (const int dof : {2, 4}) {
     DatasetOptions o;
     o.samples = dof == 2 ? 3 : 12;

@@ -369,6 +369,38 @@ TEST(Train, ResumeRefusesAnotherNetworkOrDataset) {
   EXPECT_THROW(train(b, robot(), other_data, r), std::invalid_argument);
 }
 
+// A resumed run with another learning rate, loss weight or method would
+// record the new settings as if they held for the whole run: refused,
+// naming the setting (issue 17, case 12).
+TEST(Train, ResumeRefusesOtherTrainingSettings) {
+  TempFile ckpt("settings");
+  TrainOptions o = tiny_options(1);
+  o.checkpoint_path = ckpt.path();
+  Inn<float> inn(tiny_config());
+  train(inn, robot(), data(), o);
+  auto refused = [&](const char* setting, auto change) {
+    TrainOptions r = tiny_options(2);  // more epochs: allowed
+    r.resume_from = ckpt.path();
+    change(r);
+    Inn<float> again(tiny_config());
+    try {
+      train(again, robot(), data(), r);
+      ADD_FAILURE() << "resumed with another " << setting;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_THAT(e.what(), HasSubstr(setting));
+    }
+  };
+  refused("schedule", [](TrainOptions& r) { r.schedule.lr *= 2; });
+  refused("weights", [](TrainOptions& r) { r.weights.cycle += 1; });
+  refused("method", [](TrainOptions& r) { r.method = TrainMethod::kBidirectional; });
+  refused("adam", [](TrainOptions& r) { r.adam.clip_norm = 1; });
+  // The same settings with more epochs continue.
+  TrainOptions r = tiny_options(2);
+  r.resume_from = ckpt.path();
+  Inn<float> more(tiny_config());
+  EXPECT_EQ(train(more, robot(), data(), r).termination, TrainTermination::kEpochsDone);
+}
+
 TEST(Train, InvalidOptionsThrowNamingTheOption) {
   struct Case {
     const char* name;

@@ -474,9 +474,12 @@ TrainSummary train(Inn<float>& inn, const Robot& robot, const DataSplits& data,
       refuse("the checkpoint was made with the optimisers " + saved["__phases"].get<std::string>() +
              ", this run has " + phase_names(phases));
     }
-    // The position in an epoch only means something with the same batches.
+    // The position in an epoch only means something with the same batches,
+    // and the summary's settings hold for the whole run only when the
+    // objective and the optimiser are the same (the epoch count may grow).
     const nlohmann::json now = nlohmann::json::parse(to_json(options));
-    for (const char* key : {"batch", "seed", "method", "nlopt"}) {
+    for (const char* key : {"batch", "seed", "method", "nlopt", "weights", "bidirectional",
+                            "mmd_ramp_steps", "schedule", "adam"}) {
       if (std::string(key) == "nlopt" && options.optimizer == TrainOptimizer::kAdam) continue;
       const nlohmann::json was = saved.value(key, nlohmann::json());
       if (was != now[key]) {
