@@ -101,6 +101,9 @@ kill_loop() {
       in_write=$((in_write + 1))
       rm -f "$target".tmp.*
     fi
+    # A killed training may leave its checkpoint; a fresh run refuses to
+    # delete it (issue 17), and this loop wants fresh runs.
+    rm -f "$target.ckpt"
     "$check" || fail "after SIGKILL number $killed: $check failed"
   done
 }

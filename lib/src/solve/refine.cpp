@@ -126,18 +126,16 @@ const char* tiny_status_name(int status) {
 template <int R, int N>
 int run_tiny_sized(const Residuals& residuals, bool stop_at_margin, const RefineOptions& options,
                    double* theta, std::string* termination) {
+  using Solver = ceres::TinySolver<TinyFunction<R, N>>;
   TinyFunction<R, N> function(residuals);
-  ceres::TinySolver<TinyFunction<R, N>> solver;
-  // TinySolver's loop runs iterations 1 .. max_num_iterations − 1.
-  solver.options.max_num_iterations = options.max_iterations + 1;
-  // TinySolver's cost-change test is absolute in ‖r‖²; both stages scale
-  // their relative tolerance by the initial ‖r‖². An absolute 1e-16 stopped
-  // the polish at 6.6e-9 where convergence is linear (a stretched arm at
-  // full reach): every cost change there is below 1e-16.
+  Solver solver;
+  // TinySolver's cost-change test is absolute in ‖r‖², ceres::Solve's
+  // relative: scaled by the ‖r‖² at the start of each run below.
+  const double relative_tolerance =
+      stop_at_margin ? options.function_tolerance : kPullFunctionTolerance;
   Eigen::Matrix<double, R, 1> r(residuals.num_residuals());
   residuals.evaluate(theta, r.data(), nullptr);
-  solver.options.function_tolerance =
-      (stop_at_margin ? options.function_tolerance : kPullFunctionTolerance) * r.squaredNorm();
+  double scale = r.squaredNorm();
   solver.options.gradient_tolerance = options.gradient_tolerance;
   solver.options.parameter_tolerance = options.parameter_tolerance;
   // cost = ½‖r‖²; with the pull on, r holds more than the pose error, so
@@ -146,12 +144,32 @@ int run_tiny_sized(const Residuals& residuals, bool stop_at_margin, const Refine
   solver.options.cost_threshold = stop_at_margin ? 0.5 * margin * margin : 0.0;
   Eigen::Map<Eigen::Matrix<double, N, 1>> theta_map(theta, residuals.num_parameters());
   Eigen::Matrix<double, N, 1> x = theta_map;
-  const auto& summary = solver.Solve(function, &x);
+  int iterations = 0;
+  typename Solver::Status status;
+  for (;;) {
+    // TinySolver's loop runs iterations 1 .. max_num_iterations − 1.
+    solver.options.max_num_iterations = options.max_iterations - iterations + 1;
+    solver.options.function_tolerance = relative_tolerance * scale;
+    const auto& summary = solver.Solve(function, &x);
+    iterations += summary.iterations;
+    status = summary.status;
+    // Where convergence is linear (a stretched arm at exactly full reach)
+    // the cost-change test fired at error 6.6e-9, above the target: the
+    // polish goes on from there with the test rescaled (and LM's damping
+    // reset) while that halves the cost at least, as ceres::Solve's
+    // relative rule would.
+    const double reached = 2 * summary.final_cost;
+    if (!stop_at_margin || status != Solver::COST_CHANGE_TOO_SMALL ||
+        iterations >= options.max_iterations || !(reached < 0.5 * scale)) {
+      break;
+    }
+    scale = reached;
+  }
   // Steps to non-finite residuals are rejected (their gain ratio is NaN), so
   // x is the best point seen; the check is a guard only.
   if (x.allFinite()) theta_map = x;
-  if (termination) *termination = tiny_status_name<R, N>(summary.status);
-  return std::min(summary.iterations, options.max_iterations);
+  if (termination) *termination = tiny_status_name<R, N>(status);
+  return std::min(iterations, options.max_iterations);
 }
 
 // A planar pose (M = 2) and N joints: the polish stage has M residuals, the

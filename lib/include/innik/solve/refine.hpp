@@ -40,7 +40,8 @@ struct RefineOptions {
   // Stopping rules of the minimiser (of the polish stage when seed_pull >
   // 0), >= 0; raise them only to trade precision for speed. cost = ½‖r‖²
   // over all residuals r.
-  //   kTinySolver: |cost_old − cost_new| < function_tolerance · cost_start
+  //   kTinySolver: |cost_old − cost_new| < function_tolerance · cost_start,
+  //                restarted from the cost reached while that halves it
   //   kCeresSolve: |cost_old − cost_new| < function_tolerance · cost_old
   double function_tolerance = 1e-16;
   //   kTinySolver: max_i |(D Jᵀ r)_i| < gradient_tolerance, D the Jacobi
