@@ -198,8 +198,10 @@ void add_ablate_command(CLI::App& app) {
                   "Comma-separated --density values (gmm:K fixes K; gmm chooses it by BIC)");
   cmd->add_option("--poses", a->poses, "Score on the first N test poses")
       ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 31));
-  cmd->add_option("-k", a->k, "Solutions (latent draws) per pose (at most 1000: the diversity and posterior-MMD "
-                  "metrics cost k^2 per pose)")
+  cmd->add_option(
+         "-k", a->k,
+         "Solutions (latent draws) per pose (at most 1000: the diversity and posterior-MMD "
+         "metrics cost k^2 per pose)")
       ->check(CLI::Range(2, kMaxMetricSolutions));
   cmd->add_option("--seed", a->seed,
                   "Seed of the latent draws, the EM initialisation and the "

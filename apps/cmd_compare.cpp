@@ -198,7 +198,8 @@ void add_compare_command(CLI::App& app) {
   cmd->add_option("--model", a->model, "Model file")->required();
   cmd->add_option("--poses", a->poses, "Use the first N test poses")
       ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 31));
-  cmd->add_option("-k", a->k, "Solutions per pose (at most 1000: the diversity and posterior-MMD "
+  cmd->add_option("-k", a->k,
+                  "Solutions per pose (at most 1000: the diversity and posterior-MMD "
                   "metrics cost k^2 per pose)")
       ->check(CLI::Range(1, kMaxMetricSolutions));
   cmd->add_option("--seed", a->seed,

@@ -1,9 +1,9 @@
 // innik solve: k solutions for one target pose from a model.
 #include <cmath>
 #include <cstdio>
-#include <stdexcept>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
 #include "commands.hpp"
 #include "common.hpp"

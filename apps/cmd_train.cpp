@@ -2,8 +2,8 @@
 // write one model file.
 #include <cstdio>
 #include <filesystem>
-#include <limits>
 #include <iostream>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
@@ -69,10 +69,12 @@ std::string format_seconds(double s) {
 // device or one of the run's inputs, every name fits, and an interrupted
 // run's checkpoint is never deleted by a fresh run.
 void check_train_paths(const TrainArgs& a, const std::string& checkpoint) {
-  check_output_path("--out", a.out,
-                    {{"--resume", a.resume}, {"--data-cache", a.data_cache}, {"--checkpoint", checkpoint}});
+  check_output_path(
+      "--out", a.out,
+      {{"--resume", a.resume}, {"--data-cache", a.data_cache}, {"--checkpoint", checkpoint}});
   check_output_path("--checkpoint", checkpoint, {{"--data-cache", a.data_cache}});
-  if (!a.data_cache.empty()) check_output_path("--data-cache", a.data_cache, {{"--resume", a.resume}});
+  if (!a.data_cache.empty())
+    check_output_path("--data-cache", a.data_cache, {{"--resume", a.resume}});
   std::error_code ec;
   if (std::filesystem::exists(checkpoint, ec) &&
       (a.resume.empty() || !std::filesystem::equivalent(checkpoint, a.resume, ec))) {
@@ -254,11 +256,9 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--clamp", a->clamp, "Soft clamp c of the log-scales");
   cmd->add_option("--epochs", a->epochs, "Epochs (Adam)")->check(CLI::Range(1, 1000000));
   cmd->add_option("--batch", a->batch, "Minibatch size")->check(CLI::Range(1, 1 << 20));
-  cmd->add_option("--lr", a->lr, "Peak learning rate (Adam)")
-      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--lr", a->lr, "Peak learning rate (Adam)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--schedule", a->schedule, "constant, step or cosine");
-  cmd->add_option("--warmup", a->warmup, "Linear warm-up steps")
-      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--warmup", a->warmup, "Linear warm-up steps")->check(CLI::NonNegativeNumber);
   cmd->add_option("--clip", a->clip, "Clip the gradient norm to this (0: off)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--weight-decay", a->weight_decay, "Decoupled weight decay")

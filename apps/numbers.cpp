@@ -20,7 +20,8 @@ T parse_whole(const std::string& option, const std::string& text, const std::str
   T value{};
   const char* end = text.data() + text.size();
   const auto [ptr, ec] = std::from_chars(text.data(), end, value);
-  if (ec == std::errc::result_out_of_range) throw refuse(option, text, expected + " (out of range)");
+  if (ec == std::errc::result_out_of_range)
+    throw refuse(option, text, expected + " (out of range)");
   if (ec != std::errc() || ptr != end || text.empty()) throw refuse(option, text, expected);
   return value;
 }

@@ -51,9 +51,9 @@ class CliReliability : public ::testing::Test {
   }
   static std::string path(const std::string& name) { return dir_ + "/" + name; }
   static std::vector<std::string> tiny_train(const std::string& out) {
-    return {"train",  "--dof",     "4",   "--hidden",  "8", "--blocks", "2",     "--samples",
-            "2000",   "--epochs",  "1",   "--batch",   "100", "--threads", "1", "--quiet",
-            "--out",  out};
+    return {"train", "--dof",     "4",    "--hidden", "8",     "--blocks",
+            "2",     "--samples", "2000", "--epochs", "1",     "--batch",
+            "100",   "--threads", "1",    "--quiet",  "--out", out};
   }
   static std::vector<std::string> with(std::vector<std::string> a,
                                        const std::vector<std::string>& extra) {
@@ -151,8 +151,7 @@ TEST_F(CliReliability, NamesThatCannotBeWrittenAreRefusedBeforeTraining) {
   expect_rejected(tiny_train(long_out), "too long");
   expect_rejected({"data", "--samples", "20003", "--out", long_out}, "too long");
   // Fits itself, but not its checkpoint OUT.ckpt's temporary name.
-  const std::string ckpt_too_long =
-      path(std::string(static_cast<std::size_t>(name_max) - 14, 'c'));
+  const std::string ckpt_too_long = path(std::string(static_cast<std::size_t>(name_max) - 14, 'c'));
   expect_rejected(tiny_train(ckpt_too_long), "--checkpoint");
   EXPECT_TRUE(fs::is_empty(dir_) || !fs::exists(ckpt_too_long));
 }

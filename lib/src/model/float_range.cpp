@@ -24,9 +24,9 @@ std::string text(double v) {
 
 void check_input(const char* part, const char* what, double v) {
   if (!std::isfinite(v) || std::abs(v) > kMaxInput) {
-    throw std::invalid_argument(std::string(part) + ": " + what + " " + text(v) +
-                                " is beyond the float network's range (|value| <= " +
-                                text(kMaxInput) + ")");
+    throw std::invalid_argument(
+        std::string(part) + ": " + what + " " + text(v) +
+        " is beyond the float network's range (|value| <= " + text(kMaxInput) + ")");
   }
 }
 
@@ -40,7 +40,8 @@ void check_float_range(const IkModel& model) {
   for (int i = 0; i < kProbes; ++i) {
     model.prior.sample(rng, t.data());
     model.robot->evaluate(t.data(), pose.data(), nullptr);
-    for (int c = 0; c < m; ++c) check_input("robot", "the pose of a prior draw has a value", pose[c]);
+    for (int c = 0; c < m; ++c)
+      check_input("robot", "the pose of a prior draw has a value", pose[c]);
     model.density->sample(rng, 1, pose.data(), z.data());
     for (int c = 0; c < d; ++c) check_input("density", "a latent draw has a value", z[c]);
     theta.row(i) = t.transpose().cast<float>();
