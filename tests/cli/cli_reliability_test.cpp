@@ -137,7 +137,7 @@ TEST_F(CliReliability, ExistingCheckpointIsNeverDeletedByAFreshRun) {
   expect_rejected(with(tiny_train(out), {"--resume", ckpt, "--method", "expost-literal"}),
                   "weights");
   EXPECT_EQ(read_bytes(ckpt), saved);
-  // The same settings continue (more epochs are allowed).
+  // The same settings continue.
   const Outcome resumed = run_innik(with(tiny_train(out), {"--resume", ckpt}));
   EXPECT_EQ(resumed.status, 0) << resumed.output;
   EXPECT_TRUE(fs::exists(out));

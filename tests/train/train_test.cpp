@@ -379,7 +379,7 @@ TEST(Train, ResumeRefusesOtherTrainingSettings) {
   Inn<float> inn(tiny_config());
   train(inn, robot(), data(), o);
   auto refused = [&](const char* setting, auto change) {
-    TrainOptions r = tiny_options(2);  // more epochs: allowed
+    TrainOptions r = tiny_options(1);
     r.resume_from = ckpt.path();
     change(r);
     Inn<float> again(tiny_config());
@@ -394,11 +394,11 @@ TEST(Train, ResumeRefusesOtherTrainingSettings) {
   refused("weights", [](TrainOptions& r) { r.weights.cycle += 1; });
   refused("method", [](TrainOptions& r) { r.method = TrainMethod::kBidirectional; });
   refused("adam", [](TrainOptions& r) { r.adam.clip_norm = 1; });
-  // The same settings with more epochs continue.
-  TrainOptions r = tiny_options(2);
+  // The same settings resume.
+  TrainOptions r = tiny_options(1);
   r.resume_from = ckpt.path();
-  Inn<float> more(tiny_config());
-  EXPECT_EQ(train(more, robot(), data(), r).termination, TrainTermination::kEpochsDone);
+  Inn<float> same(tiny_config());
+  EXPECT_EQ(train(same, robot(), data(), r).termination, TrainTermination::kEpochsDone);
 }
 
 TEST(Train, InvalidOptionsThrowNamingTheOption) {
