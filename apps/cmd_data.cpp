@@ -9,6 +9,7 @@
 #include "common.hpp"
 #include "innik/data/dataset.hpp"
 #include "innik/robot/urdf.hpp"
+#include "memory.hpp"
 
 namespace innik::cli {
 namespace {
@@ -70,8 +71,10 @@ void run_data(const DataArgs& args) {
   if (!args.out.empty()) check_output_path("--out", args.out);
   const std::shared_ptr<const Robot> robot = data_robot(args);
   const Robot& arm = *robot;
-  const JointPrior prior = data_prior(args, arm);
   const int dof = arm.dof();
+  check_memory("--samples " + std::to_string(args.samples),
+               dataset_bytes(args.samples, dof, arm.pose_dim()));
+  const JointPrior prior = data_prior(args, arm);
   DatasetOptions options;
   options.samples = args.samples;
   options.seed = args.seed;

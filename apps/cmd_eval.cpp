@@ -1,13 +1,17 @@
 // innik eval: the paper's evaluation protocol on a model's test split.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
 #include "commands.hpp"
 #include "common.hpp"
 #include "density_option.hpp"
 #include "innik/eval/metrics.hpp"
 #include "innik/train/expost.hpp"
+#include "memory.hpp"
 
 namespace innik::cli {
 namespace {
@@ -33,6 +37,12 @@ nlohmann::json stats_json(const IkErrorStats& s) {
 
 void run_eval(const EvalArgs& a) {
   const IkModel loaded = load_model(a.model);
+  const DatasetOptions d = dataset_options_of(loaded);
+  const std::int64_t poses = a.poses > 0 ? std::min(a.poses, d.test) : d.test;
+  // Targets, latents, joints and errors of every (pose, sample) row at once.
+  check_memory("--samples-per-pose " + std::to_string(a.samples_per_pose) + " x " +
+                   std::to_string(poses) + " test poses",
+               double(poses) * a.samples_per_pose * (2.0 * loaded.dof() + 2) * sizeof(double));
   const DataSplits data = dataset_of(loaded);
   const IkModel model =
       a.refit.empty()
@@ -45,6 +55,11 @@ void run_eval(const EvalArgs& a) {
   o.max_poses = a.poses;
   o.seed = a.seed;
   const EvalReport r = evaluate_model(model, data.test, o);
+  for (const IkErrorStats* st : {&r.own_density, &r.standard_normal, &r.oracle_z}) {
+    if (!std::isfinite(st->rmse) || !std::isfinite(r.forward_rmse)) {
+      throw std::runtime_error("eval: the model gives non-finite joints on its test poses");
+    }
+  }
   // Models that sample N(0, I) (INN 1) are also scored with a Gaussian fitted
   // ex post to their latents, for comparison with INN 2.
   double rmse_expost = -1;

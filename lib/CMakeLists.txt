@@ -11,6 +11,7 @@ add_library(innik
   src/eval/bench_ik.cpp
   src/eval/metrics.cpp
   src/eval/solution_metrics.cpp
+  src/model/float_range.cpp
   src/model/model.cpp
   src/nn/inn.cpp
   src/nn/inn_batch.cpp

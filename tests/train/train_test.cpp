@@ -231,7 +231,11 @@ TEST(Train, ResumeAfterCallbackStopMatchesStraightRun) {
   EXPECT_EQ(s1.checkpoint, ckpt.path());
   ASSERT_TRUE(std::filesystem::exists(ckpt.path()));
   // Written atomically: no temporary file is left beside it.
-  EXPECT_FALSE(std::filesystem::exists(ckpt.path() + ".tmp." + std::to_string(::getpid())));
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::filesystem::path(ckpt.path()).parent_path())) {
+    EXPECT_EQ(entry.path().string().rfind(ckpt.path() + ".tmp.", 0), std::string::npos)
+        << entry.path();
+  }
   expect_same_history(std::vector<EpochReport>(sa.history.begin(), sa.history.begin() + 2),
                       s1.history);
 
@@ -363,6 +367,38 @@ TEST(Train, ResumeRefusesAnotherNetworkOrDataset) {
   const DataSplits other_data = generate_dataset(robot(), JointPrior::paper(4), d);
   Inn<float> b(tiny_config());
   EXPECT_THROW(train(b, robot(), other_data, r), std::invalid_argument);
+}
+
+// A resumed run with another learning rate, loss weight or method would
+// record the new settings as if they held for the whole run: refused,
+// naming the setting (issue 17, case 12).
+TEST(Train, ResumeRefusesOtherTrainingSettings) {
+  TempFile ckpt("settings");
+  TrainOptions o = tiny_options(1);
+  o.checkpoint_path = ckpt.path();
+  Inn<float> inn(tiny_config());
+  train(inn, robot(), data(), o);
+  auto refused = [&](const char* setting, auto change) {
+    TrainOptions r = tiny_options(1);
+    r.resume_from = ckpt.path();
+    change(r);
+    Inn<float> again(tiny_config());
+    try {
+      train(again, robot(), data(), r);
+      ADD_FAILURE() << "resumed with another " << setting;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_THAT(e.what(), HasSubstr(setting));
+    }
+  };
+  refused("schedule", [](TrainOptions& r) { r.schedule.lr *= 2; });
+  refused("weights", [](TrainOptions& r) { r.weights.cycle += 1; });
+  refused("method", [](TrainOptions& r) { r.method = TrainMethod::kBidirectional; });
+  refused("adam", [](TrainOptions& r) { r.adam.clip_norm = 1; });
+  // The same settings resume.
+  TrainOptions r = tiny_options(1);
+  r.resume_from = ckpt.path();
+  Inn<float> same(tiny_config());
+  EXPECT_EQ(train(same, robot(), data(), r).termination, TrainTermination::kEpochsDone);
 }
 
 TEST(Train, InvalidOptionsThrowNamingTheOption) {

@@ -75,6 +75,7 @@
 #include "innik/core/file_error.hpp"
 #include "innik/core/version.hpp"
 #include "innik/density/gaussian_mixture.hpp"
+#include "model/float_range.hpp"
 
 namespace innik {
 namespace {
@@ -532,12 +533,19 @@ IkModel decode_checked(std::string_view bytes, const std::string& path,
   provenance.recipe_json = decoder.json_text("recipe");
   provenance.summary_json = decoder.json_text("summary");
   provenance.dataset = decoder.dataset_recipe(provenance.recipe_json);
+  std::optional<IkModel> model;
   try {
-    return IkModel(std::move(robot), decoder.prior(n), decoder.inn(config),
-                   decoder.density(kind, n, m, components), std::move(provenance));
+    model.emplace(std::move(robot), decoder.prior(n), decoder.inn(config),
+                  decoder.density(kind, n, m, components), std::move(provenance));
   } catch (const std::invalid_argument& e) {
     throw decoder.fail(std::string("inconsistent model: ") + e.what());
   }
+  try {
+    detail::check_float_range(*model);
+  } catch (const std::invalid_argument& e) {
+    throw decoder.fail(std::string("values overflow the float network: ") + e.what());
+  }
+  return std::move(*model);
 }
 
 // ----------------------------------------------------------------- encoding
