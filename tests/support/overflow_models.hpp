@@ -18,28 +18,32 @@ namespace innik::testing_support {
 inline std::vector<std::pair<std::string, IkModel>> float_overflow_models(const IkModel& base) {
   std::vector<std::pair<std::string, IkModel>> out;
   const int n = base.dof(), d = base.latent_dim();
+  const auto density = [&] { return std::shared_ptr<const LatentDensity>(base.density().clone()); };
   {
-    IkModel m = base;  // every weight and bias x 1e6: products reach inf
-    m.inn.params() *= 1e6f;
-    out.emplace_back("weights-x1e6", std::move(m));
+    Inn<float> inn = base.inn();  // every weight and bias x 1e6: products reach inf
+    inn.params() *= 1e6f;
+    out.emplace_back("weights-x1e6", IkModel(base.shared_robot(), base.prior(), inn, density(),
+                                             base.provenance()));
   }
   {
-    IkModel m = base;  // biases (and weights) of 3e38, just below float's max
-    for (Eigen::Index i = 0; i < m.inn.params().size(); i += 7) m.inn.params()[i] = 3e38f;
-    out.emplace_back("bias-3e38", std::move(m));
+    Inn<float> inn = base.inn();  // biases (and weights) of 3e38, just below float's max
+    for (Eigen::Index i = 0; i < inn.params().size(); i += 7) inn.params()[i] = 3e38f;
+    out.emplace_back("bias-3e38", IkModel(base.shared_robot(), base.prior(), inn, density(),
+                                          base.provenance()));
   }
   {
-    IkModel m = base;  // a latent mean beyond float
-    m.density = std::make_unique<Gaussian>(Eigen::VectorXd::Constant(d, 1e39),
-                                           Eigen::MatrixXd::Identity(d, d));
-    out.emplace_back("density-mean-1e39", std::move(m));
+    // A latent mean beyond float.
+    out.emplace_back("density-mean-1e39",
+                     base.with_density(std::make_shared<Gaussian>(Eigen::VectorXd::Constant(d, 1e39),
+                                                                  Eigen::MatrixXd::Identity(d, d)),
+                                       base.provenance()));
   }
   {
-    IkModel m = base;  // a link of 1e308: poses beyond float
+    // A link of 1e308: poses beyond float.
     std::vector<double> links(static_cast<std::size_t>(n), 1.0);
     links[0] = 1e308;
-    m.robot = std::make_shared<PlanarChain>(links);
-    out.emplace_back("links-1e308", std::move(m));
+    out.emplace_back("links-1e308", IkModel(std::make_shared<PlanarChain>(links), base.prior(),
+                                            base.inn(), density(), base.provenance()));
   }
   return out;
 }

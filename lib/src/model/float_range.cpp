@@ -33,29 +33,29 @@ void check_input(const char* part, const char* what, double v) {
 }  // namespace
 
 void check_float_range(const IkModel& model) {
-  const int n = model.robot->dof(), m = model.robot->pose_dim(), d = n - m;
+  const int n = model.robot().dof(), m = model.robot().pose_dim(), d = n - m;
   Rng rng(kProbeSeed);
   RowMat<float> theta(kProbes, n), x(kProbes, n), out(kProbes, n);
   Eigen::VectorXd t(n), pose(m), z(d);
   for (int i = 0; i < kProbes; ++i) {
-    model.prior.sample(rng, t.data());
-    model.robot->evaluate(t.data(), pose.data(), nullptr);
+    model.prior().sample(rng, t.data());
+    model.robot().evaluate(t.data(), pose.data(), nullptr);
     for (int c = 0; c < m; ++c)
       check_input("robot", "the pose of a prior draw has a value", pose[c]);
-    model.density->sample(rng, 1, pose.data(), z.data());
+    model.density().sample(rng, 1, pose.data(), z.data());
     for (int c = 0; c < d; ++c) check_input("density", "a latent draw has a value", z[c]);
     theta.row(i) = t.transpose().cast<float>();
     x.row(i).head(m) = pose.transpose().cast<float>();
     x.row(i).tail(d) = z.transpose().cast<float>();
   }
   Inn<float>::Workspace ws;
-  model.inn.forward(theta, out, ws);
+  model.inn().forward(theta, out, ws);
   if (!out.allFinite()) {
     throw std::invalid_argument(
         "inn: the network's forward pass overflows float on prior draws (weights or biases too "
         "large)");
   }
-  model.inn.inverse(x, out, ws);
+  model.inn().inverse(x, out, ws);
   if (!out.allFinite()) {
     throw std::invalid_argument(
         "inn: the network's inverse overflows float on draws of its density (weights or biases "
