@@ -21,7 +21,11 @@ option(INNIK_NATIVE "Compile for this CPU (-march=native: AVX-512 or AVX2 GEMMs)
 # slower than one thread (19.5 vs 34.5 GFLOP/s), and OpenMP teams started
 # inside solve_batch's worker threads oversubscribe the cores. Parallelism
 # comes from solve_batch (threads over poses) instead.
-option(INNIK_OPENMP "Parallel Eigen GEMMs through OpenMP (train --threads)" OFF)
+option(INNIK_OPENMP "Parallel Eigen GEMMs through OpenMP" OFF)
+# Float GEMMs of large batches through OpenBLAS's sgemm (libopenblas-dev):
+# its AVX-512 kernels ran 1.5-2x Eigen's at the network's shapes
+# (docs/performance.md). Off: Eigen for every product.
+option(INNIK_BLAS "Large float GEMMs through OpenBLAS (libopenblas-dev)" ON)
 
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
@@ -34,6 +38,15 @@ find_package(nlohmann_json 3.10 REQUIRED)              # nlohmann-json3-dev
 find_package(Threads REQUIRED)
 if(INNIK_OPENMP)
   find_package(OpenMP REQUIRED COMPONENTS CXX)
+endif()
+if(INNIK_BLAS)
+  # Debian's OpenBLASConfig.cmake (the alternative chosen: pthread variant).
+  find_package(OpenBLAS CONFIG)
+  if(NOT OpenBLAS_FOUND)
+    message(FATAL_ERROR "INNIK_BLAS is on but OpenBLAS was not found: install libopenblas-dev "
+      "(scripts/setup --deps) or configure with -DINNIK_BLAS=OFF")
+  endif()
+  message(STATUS "innik: float GEMMs through OpenBLAS ${OpenBLAS_VERSION} (${OpenBLAS_LIBRARIES})")
 endif()
 
 add_subdirectory(lib)

@@ -6,27 +6,23 @@
 // shapes (1 = all of it; the rest is bias, ReLU, clamp, exp, permutations
 // and copies). 4-DOF arm, 6 blocks, 2 hidden layers (the committed models).
 //   build/bench/innik_inn_bench [--benchmark_filter=Inverse]
-// items_per_second is samples per second on one thread.
+// items_per_second is samples per second on one thread. blas_ratio: the same
+// chain through the BLAS's raw cblas_sgemm (the machine's limit). BM_GemmShapes
+// measures the rule of innik::gemm (Eigen or BLAS by batch).
 #include <benchmark/benchmark.h>
 
-#include <chrono>
-#include <ctime>
 #include <vector>
 
+#include "gemm_chain.hpp"
 #include "innik/core/random.hpp"
+#include "innik/nn/gemm.hpp"
 #include "innik/nn/inn.hpp"
 
 namespace {
 
-// CPU time of the calling thread: robust to other load on a shared machine,
-// where wall time is not (these loops are single-threaded).
-double thread_seconds() {
-  timespec t;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
-}
-
 using innik::RowMat;
+using innik_bench::GemmChain;
+using innik_bench::seconds_per_call;
 
 innik::Inn<float> make_inn(int hidden) {
   innik::InnConfig c;
@@ -41,48 +37,6 @@ innik::Inn<float> make_inn(int hidden) {
   return inn;
 }
 
-// The GEMMs of one pass: per block two subnets (d2 -> 2·d1 and d1 -> 2·d2),
-// each in -> hidden -> hidden -> out, with weights of the same shapes.
-class GemmChain {
- public:
-  GemmChain(int dim, int blocks, int hidden, Eigen::Index batch) {
-    const int d1 = dim / 2, d2 = dim - d1;
-    for (int k = 0; k < blocks; ++k) {
-      for (int in : {d2, d1}) {
-        const int sizes[] = {in, hidden, hidden, in == d2 ? 2 * d1 : 2 * d2};
-        for (int l = 0; l < 3; ++l) {
-          inputs_.push_back(RowMat<float>::Constant(batch, sizes[l], 0.5f));
-          weights_.push_back(RowMat<float>::Constant(sizes[l], sizes[l + 1], 0.01f));
-          outputs_.emplace_back(batch, sizes[l + 1]);
-        }
-      }
-    }
-  }
-  void run() {
-    for (std::size_t i = 0; i < weights_.size(); ++i) {
-      outputs_[i].noalias() = inputs_[i] * weights_[i];
-    }
-  }
-
- private:
-  std::vector<RowMat<float>> inputs_, weights_, outputs_;
-};
-
-// Thread CPU seconds per call of f, over at least min_seconds of it.
-template <typename F>
-double seconds_per_call(F&& f, double min_seconds = 0.2) {
-  f();  // warm
-  std::int64_t calls = 0;
-  const double t0 = thread_seconds();
-  double elapsed = 0;
-  do {
-    for (int i = 0; i < 4; ++i) f();
-    calls += 4;
-    elapsed = thread_seconds() - t0;
-  } while (elapsed < min_seconds);
-  return elapsed / double(calls);
-}
-
 void pass(benchmark::State& state, bool inverse) {
   Eigen::setNbThreads(1);
   const int hidden = static_cast<int>(state.range(0));
@@ -92,7 +46,7 @@ void pass(benchmark::State& state, bool inverse) {
   innik::Rng rng(9);
   for (Eigen::Index i = 0; i < in.size(); ++i) in.data()[i] = float(0.5 * rng.normal());
   innik::Inn<float>::Workspace ws;
-  GemmChain chain(4, 6, hidden, batch);
+  GemmChain chain(4, 6, hidden, batch, 1, 0);
   auto run_inn = [&] {
     if (inverse) {
       inn.inverse(in, out, ws);
@@ -106,13 +60,21 @@ void pass(benchmark::State& state, bool inverse) {
   // Both timed here, back to back, so that the ratio comes from one run.
   const double t_inn = seconds_per_call(run_inn);
   const double t_gemm = seconds_per_call([&] {
-    chain.run();
+    chain.run_eigen();
     benchmark::ClobberMemory();
   });
   state.SetItemsProcessed(state.iterations() * batch);
   state.counters["gemm_ratio"] = t_gemm / t_inn;
   state.counters["gemm_us"] = t_gemm * 1e6;
   state.counters["inn_us"] = t_inn * 1e6;
+#ifdef INNIK_BENCH_HAS_BLAS
+  const double t_blas = seconds_per_call([&] {
+    chain.run_blas();
+    benchmark::ClobberMemory();
+  });
+  state.counters["blas_ratio"] = t_blas / t_inn;
+  state.counters["blas_us"] = t_blas * 1e6;
+#endif
 }
 
 void BM_InnInverse(benchmark::State& state) { pass(state, true); }
@@ -127,6 +89,36 @@ void shapes(benchmark::internal::Benchmark* b) {
 }
 BENCHMARK(BM_InnInverse)->Apply(shapes);
 BENCHMARK(BM_InnForward)->Apply(shapes);
+
+// The rule of innik::gemm: one product x·W, xᵀ·G or G·Wᵀ of a hidden layer
+// (width × width) at each batch, through Eigen and through the BLAS
+// (counter blas_speedup = Eigen time / BLAS time; > 1: the BLAS wins).
+void BM_GemmShapes(benchmark::State& state) {
+  const int width = static_cast<int>(state.range(0));
+  const Eigen::Index batch = state.range(1);
+  const int form = static_cast<int>(state.range(2));  // 0: x·W, 1: xᵀ·G, 2: G·Wᵀ
+  const RowMat<float> x = RowMat<float>::Constant(batch, width, 0.5f);
+  const RowMat<float> w = RowMat<float>::Constant(width, width, 0.01f);
+  RowMat<float> c(form == 1 ? width : batch, width);
+  auto product = [&] {
+    innik::gemm<float>(form == 1, x, form == 2, form == 1 ? x : w, form == 1, c);
+    benchmark::ClobberMemory();
+  };
+  for (auto _ : state) product();
+  innik::set_gemm_backend(innik::GemmBackend::kEigen);
+  const double t_eigen = seconds_per_call(product, 0.1);
+  innik::set_gemm_backend(innik::GemmBackend::kBlas);
+  const double t_blas = seconds_per_call(product, 0.1);
+  innik::set_gemm_backend(innik::GemmBackend::kAuto);
+  const double flops = 2.0 * double(batch) * width * width;
+  state.counters["eigen_gflops"] = flops / t_eigen * 1e-9;
+  state.counters["blas_gflops"] = flops / t_blas * 1e-9;
+  state.counters["blas_speedup"] = t_eigen / t_blas;
+}
+BENCHMARK(BM_GemmShapes)
+    ->ArgsProduct({{128, 256, 512}, {1, 10, 32, 100, 500}, {0, 1, 2}})
+    ->ArgNames({"width", "batch", "form"})
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

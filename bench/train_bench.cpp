@@ -3,9 +3,20 @@
 // literal ex-post loss and the committed models' recipe (+ reconstruction +
 // cycle); INN 1: the bidirectional MMD loss with its reconstruction term.
 //   build/bench/innik_train_bench [--benchmark_filter=Literal]
-// items_per_second is training samples per second on one thread.
+// BM_TrainStep*: one thread; items_per_second is training samples per
+// second; beside it, from thread CPU time in the same run,
+//   gemm_ratio = (bare Eigen GEMM chain of the step's shapes) / step,
+//   blas_ratio = (the same chain through the BLAS's raw sgemm) / step.
+// BM_TrainThreads*: the step on 1 and on 2 threads (data-parallel passes),
+// interleaved rounds of wall time; speedup = 1-thread time / 2-thread time.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <memory>
+#include <vector>
+
+#include "gemm_chain.hpp"
+#include "innik/core/thread_pool.hpp"
 #include "innik/data/dataset.hpp"
 #include "innik/train/bidirectional.hpp"
 #include "innik/train/losses.hpp"
@@ -13,55 +24,134 @@
 
 namespace {
 
+using innik_bench::seconds_per_call;
+using innik_bench::wall_seconds;
+
 enum class Recipe { kLiteral, kExPost, kBidirectional };
+
+// A network, data and workspaces for repeated steps of one recipe.
+class TrainCase {
+ public:
+  static constexpr int kBatch = 500;
+  TrainCase(int hidden, Recipe recipe)
+      : recipe_(recipe),
+        inn_(config(hidden)),
+        arm_(innik::paper_arm(4)),
+        adam_(inn_.num_params(), {}) {
+    innik::DatasetOptions data_options;
+    data_options.samples = 20 * kBatch + 2;
+    data_options.validation = data_options.test = 1;
+    const innik::DataSplits data =
+        innik::generate_dataset(arm_, innik::JointPrior::paper(4), data_options);
+    theta_ = data.train.theta.cast<float>();
+    pose_ = data.train.pose.cast<float>();
+    if (recipe == Recipe::kExPost) {
+      weights_.reconstruction = 1;
+      weights_.cycle = 1;
+    }
+    bidirectional_.w_reconstruction = 1;
+    noise_.resize(kBatch, 2);
+    innik::Rng rng(3);
+    for (Eigen::Index i = 0; i < noise_.size(); ++i) noise_.data()[i] = float(rng.normal());
+    grad_.resize(inn_.num_params());
+  }
+  // Passes through the network and back-propagations per step.
+  int forward_passes() const { return recipe_ == Recipe::kLiteral ? 1 : 3; }
+  int backward_passes() const { return forward_passes(); }
+  int hidden() const { return inn_.config().hidden; }
+
+  void set_pool(innik::ThreadPool* pool) {
+    ws_.forward.pool = ws_.inverse.pool = ws_.cycle.pool = pool;
+    bws_.forward.pool = bws_.inverse.pool = pool;
+  }
+  void step() {
+    grad_.setZero();
+    const auto th = theta_.middleRows(b_ * kBatch, kBatch);
+    const auto x = pose_.middleRows(b_ * kBatch, kBatch);
+    const double total =
+        recipe_ == Recipe::kBidirectional
+            ? innik::bidirectional_loss<float>(inn_, th, x, noise_, bidirectional_, 1.0, bws_,
+                                               grad_.data())
+                  .total
+            : innik::expost_loss<float>(inn_, th, x, weights_, ws_, grad_.data(), &arm_).total;
+    benchmark::DoNotOptimize(total);
+    adam_.step(inn_.params().data(), grad_.data(), 1e-4);
+    b_ = (b_ + 1) % 20;
+  }
+  Eigen::Index num_params() const { return inn_.num_params(); }
+
+ private:
+  static innik::InnConfig config(int hidden) {
+    innik::InnConfig c;
+    c.dim = 4;
+    c.hidden = hidden;
+    return c;
+  }
+  Recipe recipe_;
+  innik::Inn<float> inn_;
+  innik::PlanarChain arm_;
+  innik::Adam adam_;
+  innik::RowMat<float> theta_, pose_, noise_;
+  innik::ExPostLossWeights weights_;
+  innik::ExPostLossWorkspace<float> ws_;
+  innik::BidirectionalLossOptions bidirectional_;
+  innik::BidirectionalWorkspace<float> bws_;
+  innik::Vec<float> grad_;
+  int b_ = 0;
+};
 
 void train_step(benchmark::State& state, Recipe recipe) {
   Eigen::setNbThreads(1);
-  const int hidden = static_cast<int>(state.range(0));
-  const int batch = 500;
-  innik::InnConfig config;
-  config.dim = 4;
-  config.hidden = hidden;
-  innik::Inn<float> inn(config);
-  const innik::PlanarChain arm = innik::paper_arm(4);
-  innik::DatasetOptions data_options;
-  data_options.samples = 20 * batch + 2;
-  data_options.validation = data_options.test = 1;
-  const innik::DataSplits data =
-      innik::generate_dataset(arm, innik::JointPrior::paper(4), data_options);
-  const innik::RowMat<float> theta = data.train.theta.cast<float>();
-  const innik::RowMat<float> pose = data.train.pose.cast<float>();
-  innik::ExPostLossWeights weights;
-  if (recipe == Recipe::kExPost) {
-    weights.reconstruction = 1;
-    weights.cycle = 1;
+  TrainCase c(static_cast<int>(state.range(0)), recipe);
+  for (auto _ : state) c.step();
+  // Ratios from thread CPU time, measured back to back in this run.
+  const double t_step = seconds_per_call([&] { c.step(); });
+  innik_bench::GemmChain chain(4, 6, c.hidden(), TrainCase::kBatch, c.forward_passes(),
+                               c.backward_passes());
+  const double t_eigen = seconds_per_call([&] {
+    chain.run_eigen();
+    benchmark::ClobberMemory();
+  });
+  state.SetItemsProcessed(state.iterations() * TrainCase::kBatch);
+  state.counters["params"] = static_cast<double>(c.num_params());
+  state.counters["step_ms"] = t_step * 1e3;
+  state.counters["cpu_samples_per_s"] = TrainCase::kBatch / t_step;
+  state.counters["gemm_ratio"] = t_eigen / t_step;
+#ifdef INNIK_BENCH_HAS_BLAS
+  const double t_blas = seconds_per_call([&] {
+    chain.run_blas();
+    benchmark::ClobberMemory();
+  });
+  state.counters["blas_ratio"] = t_blas / t_step;
+#endif
+}
+
+// Wall time of the step on 1 and on 2 threads, in alternating rounds (so
+// that both see the same load); medians of the rounds.
+void train_threads(benchmark::State& state, Recipe recipe) {
+  Eigen::setNbThreads(1);
+  TrainCase c(static_cast<int>(state.range(0)), recipe);
+  innik::ThreadPool pool(2);
+  c.set_pool(&pool);
+  for (auto _ : state) c.step();
+  std::vector<double> one, two;
+  for (int round = 0; round < 7; ++round) {
+    for (int threads : {1, 2}) {
+      c.set_pool(threads == 2 ? &pool : nullptr);
+      c.step();  // resizes the workspaces for this split
+      const double t0 = wall_seconds();
+      for (int i = 0; i < 3; ++i) c.step();
+      (threads == 1 ? one : two).push_back((wall_seconds() - t0) / 3);
+    }
   }
-  innik::ExPostLossWorkspace<float> ws;
-  innik::BidirectionalLossOptions bidirectional;
-  bidirectional.w_reconstruction = 1;
-  innik::BidirectionalWorkspace<float> bws;
-  innik::RowMat<float> noise(batch, 2);
-  innik::Rng rng(3);
-  for (Eigen::Index i = 0; i < noise.size(); ++i) noise.data()[i] = float(rng.normal());
-  innik::Vec<float> grad(inn.num_params());
-  innik::Adam adam(inn.num_params(), {});
-  int b = 0;
-  for (auto _ : state) {
-    grad.setZero();
-    const auto th = theta.middleRows(b * batch, batch);
-    const auto x = pose.middleRows(b * batch, batch);
-    const double total =
-        recipe == Recipe::kBidirectional
-            ? innik::bidirectional_loss<float>(inn, th, x, noise, bidirectional, 1.0, bws,
-                                               grad.data())
-                  .total
-            : innik::expost_loss<float>(inn, th, x, weights, ws, grad.data(), &arm).total;
-    benchmark::DoNotOptimize(total);
-    adam.step(inn.params().data(), grad.data(), 1e-4);
-    b = (b + 1) % 20;
-  }
-  state.SetItemsProcessed(state.iterations() * batch);
-  state.counters["params"] = static_cast<double>(inn.num_params());
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  state.SetItemsProcessed(state.iterations() * TrainCase::kBatch);
+  state.counters["one_thread_ms"] = median(one) * 1e3;
+  state.counters["two_threads_ms"] = median(two) * 1e3;
+  state.counters["speedup"] = median(one) / median(two);
 }
 
 void BM_TrainStepExPostLiteral(benchmark::State& state) { train_step(state, Recipe::kLiteral); }
@@ -69,9 +159,23 @@ void BM_TrainStepExPost(benchmark::State& state) { train_step(state, Recipe::kEx
 void BM_TrainStepBidirectional(benchmark::State& state) {
   train_step(state, Recipe::kBidirectional);
 }
+void BM_TrainThreadsExPostLiteral(benchmark::State& state) {
+  train_threads(state, Recipe::kLiteral);
+}
+void BM_TrainThreadsExPost(benchmark::State& state) { train_threads(state, Recipe::kExPost); }
+void BM_TrainThreadsBidirectional(benchmark::State& state) {
+  train_threads(state, Recipe::kBidirectional);
+}
 BENCHMARK(BM_TrainStepExPostLiteral)->Arg(128)->Arg(256)->Arg(512)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TrainStepExPost)->Arg(128)->Arg(256)->Arg(512)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TrainStepBidirectional)->Arg(128)->Arg(256)->Arg(512)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TrainThreadsExPostLiteral)
+    ->Arg(128)
+    ->Arg(512)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_TrainThreadsExPost)->Arg(512)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_TrainThreadsBidirectional)->Arg(512)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

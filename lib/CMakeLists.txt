@@ -1,5 +1,6 @@
 add_library(innik
   src/core/atomic_file.cpp
+  src/core/thread_pool.cpp
   src/core/safetensors.cpp
   src/core/version.cpp
   src/data/dataset.cpp
@@ -9,6 +10,7 @@ add_library(innik
   src/eval/metrics.cpp
   src/eval/solution_metrics.cpp
   src/model/model.cpp
+  src/nn/gemm.cpp
   src/nn/inn.cpp
   src/robot/kinematics.cpp
   src/robot/prior.cpp
@@ -38,6 +40,12 @@ target_link_libraries(innik
   PRIVATE Ceres::ceres NLopt::nlopt_cxx nlohmann_json::nlohmann_json)
 if(INNIK_OPENMP)
   target_link_libraries(innik PUBLIC OpenMP::OpenMP_CXX)
+endif()
+if(INNIK_BLAS)
+  # Only src/nn/gemm.cpp sees cblas.h; the public headers stay Eigen-only.
+  target_include_directories(innik PRIVATE ${OpenBLAS_INCLUDE_DIRS})
+  target_link_libraries(innik PRIVATE ${OpenBLAS_LIBRARIES})
+  target_compile_definitions(innik PRIVATE INNIK_HAS_OPENBLAS)
 endif()
 if(INNIK_NATIVE)
   include(CheckCXXCompilerFlag)

@@ -13,6 +13,7 @@
 #include <cstddef>
 #include <memory>
 
+#include "innik/core/thread_pool.hpp"
 #include "innik/data/dataset.hpp"
 #include "innik/model/model.hpp"
 #include "innik/solve/solver.hpp"
@@ -157,15 +158,21 @@ TEST(NoAlloc, WarmTrainingStepAllocatesNothing) {
   full.reconstruction = 1;
   full.cycle = 1;
   full.log_det = 0.01;
-  for (const ExPostLossWeights& w : {literal, full}) {
-    ExPostLossWorkspace<float> ws;
-    auto step = [&] {
-      grad.setZero();
-      expost_loss<float>(inn, theta, pose, w, ws, grad.data(), &arm);
-      adam.step(inn.params().data(), grad.data(), 1e-3);
-    };
-    step();
-    EXPECT_EQ(allocations_in(step), 0) << "expost, rec " << w.reconstruction;
+  // On one thread and on two (train --threads 2: data-parallel passes).
+  ThreadPool pool(2);
+  for (ThreadPool* threads : {static_cast<ThreadPool*>(nullptr), &pool}) {
+    for (const ExPostLossWeights& w : {literal, full}) {
+      ExPostLossWorkspace<float> ws;
+      ws.forward.pool = ws.inverse.pool = ws.cycle.pool = threads;
+      auto step = [&] {
+        grad.setZero();
+        expost_loss<float>(inn, theta, pose, w, ws, grad.data(), &arm);
+        adam.step(inn.params().data(), grad.data(), 1e-3);
+      };
+      step();
+      EXPECT_EQ(allocations_in(step), 0)
+          << "expost, rec " << w.reconstruction << ", pool " << (threads != nullptr);
+    }
   }
 
   // INN 1 (bidirectional, MMD) on batches of 100: the MMD gradient's

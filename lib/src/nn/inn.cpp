@@ -4,6 +4,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "innik/core/thread_pool.hpp"
+
 namespace innik {
 
 bool InnConfig::is_valid(std::string* why) const {
@@ -85,10 +87,43 @@ T Inn<T>::clamp(T s_raw) const {
   return c * T(2.0 / M_PI) * std::atan(s_raw / c);
 }
 
+namespace {
+
+// Threads a pass on batch rows splits into: 1 below kMinRowsPerThread rows
+// per thread.
+int split_for(const ThreadPool* pool, Eigen::Index batch, Eigen::Index min_rows) {
+  if (!pool || pool->size() < 2) return 1;
+  return static_cast<int>(std::min<Eigen::Index>(pool->size(), batch / min_rows));
+}
+
+// First row of part p of `split` over batch rows.
+Eigen::Index split_row(Eigen::Index batch, int split, int p) { return batch * p / split; }
+
+}  // namespace
+
 template <typename T>
 void Inn<T>::resize(Workspace& ws, Eigen::Index batch) const {
-  if (ws.batch == batch && ws.dim == config_.dim && ws.blocks_sized == config_.blocks &&
-      ws.hidden == config_.hidden && ws.hidden_layers == config_.hidden_layers) {
+  const int split = std::max(1, split_for(ws.pool, batch, kMinRowsPerThread));
+  if (ws.batch == batch && ws.split == split && ws.dim == config_.dim &&
+      ws.blocks_sized == config_.blocks && ws.hidden == config_.hidden &&
+      ws.hidden_layers == config_.hidden_layers) {
+    return;
+  }
+  ws.split = split;
+  if (split > 1) {
+    // The parts hold the passes; this workspace only records the shape.
+    ws.parts.resize(split);
+    ws.grads.resize(split);
+    for (int p = 0; p < split; ++p) {
+      ws.parts[p].pool = nullptr;
+      resize(ws.parts[p], split_row(batch, split, p + 1) - split_row(batch, split, p));
+      if (p > 0) ws.grads[p] = Vec<T>::Zero(num_params());
+    }
+    ws.batch = batch;
+    ws.dim = config_.dim;
+    ws.blocks_sized = config_.blocks;
+    ws.hidden = config_.hidden;
+    ws.hidden_layers = config_.hidden_layers;
     return;
   }
   const int n = dim();
@@ -139,6 +174,23 @@ void Inn<T>::forward(const ConstRowMatRef<T>& in, RowMatRef<T> out, Workspace& w
                                 std::to_string(out.cols()));
   }
   resize(ws, B);
+  if (ws.split > 1) {
+    auto part = [&](int t) {
+      if (t >= ws.split) return;
+      const Eigen::Index r0 = split_row(B, ws.split, t), rows = split_row(B, ws.split, t + 1) - r0;
+      forward_rows(in.middleRows(r0, rows), out.middleRows(r0, rows), ws.parts[t],
+                   log_det ? log_det + r0 : nullptr);
+    };
+    ws.pool->run(part);
+    return;
+  }
+  forward_rows(in, out, ws, log_det);
+}
+
+template <typename T>
+void Inn<T>::forward_rows(const ConstRowMatRef<T>& in, RowMatRef<T> out, Workspace& ws,
+                          T* log_det) const {
+  const Eigen::Index B = in.rows();
   const T* p = params_.data();
   auto clamp_fn = [this](T s) { return clamp(s); };
   if (log_det) Eigen::Map<Vec<T>>(log_det, B).setZero();
@@ -179,6 +231,20 @@ void Inn<T>::inverse(const ConstRowMatRef<T>& in, RowMatRef<T> out, Workspace& w
                                 std::to_string(out.cols()));
   }
   resize(ws, B);
+  if (ws.split > 1) {
+    auto part = [&](int t) {
+      if (t >= ws.split) return;
+      const Eigen::Index r0 = split_row(B, ws.split, t), rows = split_row(B, ws.split, t + 1) - r0;
+      inverse_rows(in.middleRows(r0, rows), out.middleRows(r0, rows), ws.parts[t]);
+    };
+    ws.pool->run(part);
+    return;
+  }
+  inverse_rows(in, out, ws);
+}
+
+template <typename T>
+void Inn<T>::inverse_rows(const ConstRowMatRef<T>& in, RowMatRef<T> out, Workspace& ws) const {
   const T* p = params_.data();
   auto neg_clamp_fn = [this](T s) { return -clamp(s); };
   for (int k = static_cast<int>(blocks_.size()) - 1; k >= 0; --k) {
@@ -211,6 +277,28 @@ void Inn<T>::backward_forward(const ConstRowMatRef<T>& d_out, const T* d_log_det
   if (d_out.rows() != B || d_out.cols() != dim()) {
     throw std::invalid_argument("d_out: must match the last forward pass's batch");
   }
+  if (ws.split > 1) {
+    auto part = [&](int t) {
+      if (t >= ws.split) return;
+      const Eigen::Index r0 = split_row(B, ws.split, t), rows = split_row(B, ws.split, t + 1) - r0;
+      // Without d_in the part's own d_prev stands in (never read back).
+      RowMatRef<T> d_in_part =
+          d_in ? RowMatRef<T>(d_in->middleRows(r0, rows)) : RowMatRef<T>(ws.parts[t].d_prev);
+      backward_forward_rows(d_out.middleRows(r0, rows), d_log_det ? d_log_det + r0 : nullptr,
+                            ws.parts[t], t == 0 ? grad : ws.grads[t].data(),
+                            d_in ? &d_in_part : nullptr);
+    };
+    ws.pool->run(part);
+    reduce_grads(ws, grad);
+    return;
+  }
+  backward_forward_rows(d_out, d_log_det, ws, grad, d_in);
+}
+
+template <typename T>
+void Inn<T>::backward_forward_rows(const ConstRowMatRef<T>& d_out, const T* d_log_det,
+                                   Workspace& ws, T* grad, RowMatRef<T>* d_in) const {
+  const Eigen::Index B = ws.batch;
   const T* p = params_.data();
   const T c_clamp = T(config_.clamp);
   // ds/ds_raw of the soft clamp.
@@ -266,6 +354,27 @@ void Inn<T>::backward_inverse(const ConstRowMatRef<T>& d_out, Workspace& ws, T* 
   if (d_out.rows() != B || d_out.cols() != dim()) {
     throw std::invalid_argument("d_out: must match the last inverse pass's batch");
   }
+  if (ws.split > 1) {
+    auto part = [&](int t) {
+      if (t >= ws.split) return;
+      const Eigen::Index r0 = split_row(B, ws.split, t), rows = split_row(B, ws.split, t + 1) - r0;
+      // Without d_in the part's own d_prev stands in (never read back).
+      RowMatRef<T> d_in_part =
+          d_in ? RowMatRef<T>(d_in->middleRows(r0, rows)) : RowMatRef<T>(ws.parts[t].d_prev);
+      backward_inverse_rows(d_out.middleRows(r0, rows), ws.parts[t],
+                            t == 0 ? grad : ws.grads[t].data(), d_in ? &d_in_part : nullptr);
+    };
+    ws.pool->run(part);
+    reduce_grads(ws, grad);
+    return;
+  }
+  backward_inverse_rows(d_out, ws, grad, d_in);
+}
+
+template <typename T>
+void Inn<T>::backward_inverse_rows(const ConstRowMatRef<T>& d_out, Workspace& ws, T* grad,
+                                   RowMatRef<T>* d_in) const {
+  const Eigen::Index B = ws.batch;
   const T* p = params_.data();
   const T c_clamp = T(config_.clamp);
   auto dclamp = [c_clamp](T r) {
@@ -304,6 +413,24 @@ void Inn<T>::backward_inverse(const ConstRowMatRef<T>& d_out, Workspace& ws, T* 
     }
   }
   if (d_in) *d_in = ws.d_prev;
+}
+
+template <typename T>
+void Inn<T>::reduce_grads(Workspace& ws, T* grad) const {
+  const Eigen::Index n = num_params();
+  // Each thread adds a fixed range of parameters, in part order: the sum
+  // does not depend on timing.
+  auto part = [&](int t) {
+    if (t >= ws.split) return;
+    const Eigen::Index i0 = split_row(n, ws.split, t), len = split_row(n, ws.split, t + 1) - i0;
+    Eigen::Map<Vec<T>> g(grad + i0, len);
+    for (int q = 1; q < ws.split; ++q) {
+      auto gq = ws.grads[q].segment(i0, len);
+      g += gq;
+      gq.setZero();
+    }
+  };
+  ws.pool->run(part);
 }
 
 template class Inn<float>;

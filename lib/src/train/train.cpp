@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <numeric>
 #include <sstream>
@@ -10,6 +11,7 @@
 
 #include "core/safetensors.hpp"
 #include "innik/core/file_error.hpp"
+#include "innik/core/thread_pool.hpp"
 #include "innik/density/density.hpp"
 #include "innik/eval/metrics.hpp"
 
@@ -210,7 +212,15 @@ void read_checkpoint(const std::string& path, Inn<float>& inn,
 class BatchLoss {
  public:
   BatchLoss(const Inn<float>& inn, const Robot& robot, const TrainOptions& o)
-      : inn_(inn), robot_(robot), o_(o) {}
+      : inn_(inn), robot_(robot), o_(o) {
+    // --threads: every network pass splits the batch over a pool (Inn's
+    // data-parallel passes; reproducible for a given thread count).
+    if (o.threads > 1) {
+      pool_ = std::make_unique<ThreadPool>(o.threads);
+      expost_ws_.forward.pool = expost_ws_.inverse.pool = expost_ws_.cycle.pool = pool_.get();
+      bidirectional_ws_.forward.pool = bidirectional_ws_.inverse.pool = pool_.get();
+    }
+  }
   LossParts operator()(const ConstRowMatRef<float>& theta, const ConstRowMatRef<float>& pose,
                        std::uint64_t stream, double mmd_scale, bool exact, float* grad) {
     if (o_.method == TrainMethod::kExPost) {
@@ -238,6 +248,7 @@ class BatchLoss {
   const Inn<float>& inn_;
   const Robot& robot_;
   const TrainOptions& o_;
+  std::unique_ptr<ThreadPool> pool_;
   ExPostLossWorkspace<float> expost_ws_;
   BidirectionalWorkspace<float> bidirectional_ws_;
   RowMat<float> noise_;
@@ -453,7 +464,7 @@ TrainSummary train(Inn<float>& inn, const Robot& robot, const DataSplits& data,
   const std::int64_t ramp_steps = options.mmd_ramp_steps >= 0
                                       ? options.mmd_ramp_steps
                                       : std::int64_t{phases.front().epochs} * batches / 4;
-  EigenThreads threads(options.threads);
+  EigenThreads threads(1);  // options.threads go to the passes (BatchLoss)
   const auto t0 = Clock::now();
   Progress p;
   const std::string context = run_context(inn, robot, data);

@@ -14,6 +14,8 @@
 
 namespace innik {
 
+class ThreadPool;
+
 struct InnConfig {
   int dim = 4;            // n: input and output size (the robot's dof)
   int blocks = 6;         // coupling blocks (paper: 6)
@@ -60,7 +62,15 @@ class Inn {
   // What backward needs from one pass, and scratch, for one batch size.
   // One Workspace per thread; sized by resize(), which allocates only when
   // the batch size changes.
+  //
+  // Data-parallel passes: with a pool of P > 1 threads and a batch of at
+  // least kMinRowsPerThread·P rows, every pass splits the batch into P
+  // fixed row ranges, one per thread, each with its own sub-workspace; the
+  // backward passes add the threads' parameter gradients in a fixed order.
+  // Results depend on the batch and P only (not on timing), and differ from
+  // the one-thread ones by float rounding. The pool must outlive its use.
   struct Workspace {
+    ThreadPool* pool = nullptr;
     struct Block {
       RowMat<T> in, out;  // block input and output (before permuting)
       RowMat<T> r1, r2;   // subnet outputs [s_raw, t]
@@ -74,7 +84,14 @@ class Inn {
     // The network shape it was sized for: a workspace handed to another
     // network is resized, never used with the wrong layout.
     int dim = -1, blocks_sized = -1, hidden = -1, hidden_layers = -1;
+    // Data-parallel state: parts[p] holds rows [split_row(p), split_row(p+1));
+    // grads[p] (p >= 1) collects part p's parameter gradient, zero between
+    // passes (part 0 adds to the caller's directly).
+    int split = 1;
+    std::vector<Workspace> parts;
+    std::vector<Vec<T>> grads;
   };
+  static constexpr Eigen::Index kMinRowsPerThread = 64;
   void resize(Workspace& ws, Eigen::Index batch) const;
 
   // out = g(in), both B×n. When log_det is not null it receives
@@ -103,6 +120,15 @@ class Inn {
   }
 
  private:
+  // The passes on one workspace's rows, arguments already checked.
+  void forward_rows(const ConstRowMatRef<T>& in, RowMatRef<T> out, Workspace& ws, T* log_det) const;
+  void inverse_rows(const ConstRowMatRef<T>& in, RowMatRef<T> out, Workspace& ws) const;
+  void backward_forward_rows(const ConstRowMatRef<T>& d_out, const T* d_log_det, Workspace& ws,
+                             T* grad, RowMatRef<T>* d_in) const;
+  void backward_inverse_rows(const ConstRowMatRef<T>& d_out, Workspace& ws, T* grad,
+                             RowMatRef<T>* d_in) const;
+  // grad += the parts' gradients (parts 1.., in order), which are zeroed.
+  void reduce_grads(Workspace& ws, T* grad) const;
   T clamp(T s_raw) const;
   InnConfig config_;
   std::vector<CouplingLayout> blocks_;

@@ -8,26 +8,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <type_traits>
 #include <vector>
 
-#include <Eigen/Core>
-
 #include "innik/core/random.hpp"
+#include "innik/nn/gemm.hpp"
+#include "innik/nn/matrix.hpp"
 
 namespace innik {
-
-template <typename T>
-using RowMat = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-template <typename T>
-using Vec = Eigen::Matrix<T, Eigen::Dynamic, 1>;
-template <typename T>
-using RowMatRef = Eigen::Ref<RowMat<T>>;
-template <typename T>
-using ConstRowMatRef = Eigen::Ref<const RowMat<T>>;
-// Blocks convert to Refs only where T is not deduced from them.
-template <typename T>
-using NoDeduce = typename std::common_type<T>::type;
 
 // y = x W + b: W is in×out (row-major, at w_offset), b is out (at b_offset).
 struct DenseLayout {
@@ -100,9 +87,9 @@ class Mlp {
       const Eigen::Map<const Eigen::Matrix<T, 1, Eigen::Dynamic>> b(params + d.b_offset, d.out);
       RowMatRef<T> y = (l == last) ? out : RowMatRef<T>(cache.act[l]);
       if (l == 0) {
-        y.noalias() = x * W;
+        gemm<T>(false, x, false, W, false, y);
       } else {
-        y.noalias() = cache.act[l - 1] * W;
+        gemm<T>(false, cache.act[l - 1], false, W, false, y);
       }
       y.rowwise() += b;
       if (l != last) y = y.cwiseMax(T(0));
@@ -126,19 +113,19 @@ class Mlp {
       const bool top = (l + 1 == static_cast<int>(layers_.size()));
       const ConstRowMatRef<T> G = top ? d_out : ConstRowMatRef<T>(g_cur->topLeftCorner(B, d.out));
       if (l == 0) {
-        dW.noalias() += x.transpose() * G;
+        gemm<T>(true, x, false, G, true, dW);
       } else {
-        dW.noalias() += cache.act[l - 1].transpose() * G;
+        gemm<T>(true, cache.act[l - 1], false, G, true, dW);
       }
       db += G.colwise().sum();
       if (l > 0) {
         auto below = g_next->topLeftCorner(B, d.in);
-        below.noalias() = G * W.transpose();
+        gemm<T>(false, G, true, W, false, below);
         // ReLU passes the gradient where its output was positive.
         below = (cache.act[l - 1].array() > T(0)).select(below, T(0));
         std::swap(g_cur, g_next);
       } else if (d_x) {
-        d_x->noalias() = G * W.transpose();
+        gemm<T>(false, G, true, W, false, *d_x);
       }
     }
   }

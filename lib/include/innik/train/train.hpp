@@ -71,8 +71,8 @@ struct TrainOptions {
   LrScheduleOptions schedule;  // lr, warm-up, decay
   AdamOptions adam;
   std::uint64_t seed = 0;                   // minibatch shuffling
-  int threads = 1;                          // Eigen GEMM threads (needs INNIK_OPENMP=ON); 1 gives
-                                            // bit-identical runs
+  int threads = 1;                          // threads of the data-parallel network passes;
+                                            // runs are reproducible for a given count
   std::int64_t validation_samples = 10000;  // of the validation split used
   std::string checkpoint_path;              // empty: no checkpoints
   double checkpoint_minutes = 10;
