@@ -15,6 +15,10 @@ namespace {
 
 std::atomic<GemmBackend> g_backend{GemmBackend::kAuto};
 
+// The fewest result columns of a product kAuto hands to the BLAS (see
+// use_blas).
+constexpr Eigen::Index kBlasMinColumns = 16;
+
 template <typename T>
 void eigen_gemm(bool ta, const ConstRowMatRef<T>& a, bool tb, const ConstRowMatRef<T>& b,
                 bool accumulate, RowMatRef<T>& c) {
@@ -60,13 +64,17 @@ const BlasInfo& blas_info() {
   return info;
 }
 
-bool use_blas(const ConstRowMatRef<float>& a) {
+bool use_blas(const ConstRowMatRef<float>& a, Eigen::Index c_cols) {
   const GemmBackend backend = g_backend.load(std::memory_order_relaxed);
   if (backend == GemmBackend::kEigen) return false;
   const bool wide = blas_info().wide;  // also sets the thread count, once
   if (backend == GemmBackend::kBlas) return true;
   // a is the batch in all three forms: x in x·W and xᵀ·G, G in G·Wᵀ.
-  return a.rows() >= kBlasMinBatch && wide;
+  // Thin results (a subnet's last layer, n = 2·d) stay with Eigen: OpenBLAS
+  // 0.3.21's AVX-512 small-n path mallocs on every call, and the training
+  // step must not allocate (tests/solve/no_alloc_test.cpp); those products
+  // are a few per cent of the work.
+  return a.rows() >= kBlasMinBatch && c_cols >= kBlasMinColumns && wide;
 }
 #endif
 
@@ -102,7 +110,7 @@ void gemm(bool trans_a, const NoDeduce<ConstRowMatRef<T>>& a, bool trans_b,
     // report less).
     const bool strides_ok =
         a.outerStride() >= a.cols() && b.outerStride() >= b.cols() && c.outerStride() >= n;
-    if (k > 0 && strides_ok && use_blas(a)) {
+    if (k > 0 && strides_ok && use_blas(a, n)) {
       cblas_sgemm(CblasRowMajor, trans_a ? CblasTrans : CblasNoTrans,
                   trans_b ? CblasTrans : CblasNoTrans, int(m), int(n), int(k), 1.0f, a.data(),
                   int(a.outerStride()), b.data(), int(b.outerStride()), accumulate ? 1.0f : 0.0f,
