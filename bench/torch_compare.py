@@ -188,12 +188,16 @@ def main():
                          "cpu_samples_per_s", a.min_seconds)
             theirs = torch_train(recipe.replace("ExPostLiteral", "Literal"), width, a.min_seconds)
             ratios.setdefault((recipe, width), []).append((ours / theirs, ours, theirs))
+            print(f"  {recipe} {width}: innik {ours:.4g}, torch {theirs:.4g}, ratio "
+                  f"{ours / theirs:.2f}", file=sys.stderr, flush=True)
         for batch in [10, 10000]:
             us = innik(a.build, "innik_inn_bench", f"^BM_InnInverse/width:128/batch:{batch}$",
                        "inn_us", a.min_seconds)
             ours = batch / (us * 1e-6)
             theirs = torch_inverse(128, batch, a.min_seconds)
             ratios.setdefault(("inverse", batch), []).append((ours / theirs, ours, theirs))
+            print(f"  inverse {batch}: innik {ours:.4g}, torch {theirs:.4g}, ratio "
+                  f"{ours / theirs:.2f}", file=sys.stderr, flush=True)
         print(f"round {rnd + 1}/{a.rounds} done, load {os.getloadavg()[0]:.1f}", file=sys.stderr)
     print("| case | innik samples/s | PyTorch samples/s | ratio (median) | ratio range |")
     print("|---|---|---|---|---|")
