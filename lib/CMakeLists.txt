@@ -2,6 +2,7 @@ add_library(innik
   src/core/atomic_file.cpp
   src/core/json_text.cpp
   src/core/parallel.cpp
+  src/core/thread_pool.cpp
   src/core/safetensors.cpp
   src/core/version.cpp
   src/data/dataset.cpp
@@ -13,6 +14,7 @@ add_library(innik
   src/eval/solution_metrics.cpp
   src/model/float_range.cpp
   src/model/model.cpp
+  src/nn/gemm.cpp
   src/nn/inn.cpp
   src/nn/inn_batch.cpp
   src/nn/inn_config_json.cpp
@@ -60,6 +62,12 @@ target_link_libraries(innik
 target_include_directories(innik PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 if(INNIK_OPENMP)
   target_link_libraries(innik PUBLIC OpenMP::OpenMP_CXX)
+endif()
+if(INNIK_BLAS)
+  # Only src/nn/gemm.cpp sees cblas.h; the public headers stay Eigen-only.
+  target_include_directories(innik PRIVATE ${OpenBLAS_INCLUDE_DIRS})
+  target_link_libraries(innik PRIVATE ${OpenBLAS_LIBRARIES})
+  target_compile_definitions(innik PRIVATE INNIK_HAS_OPENBLAS)
 endif()
 if(INNIK_NATIVE)
   include(CheckCXXCompilerFlag)

@@ -8,13 +8,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <type_traits>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "innik/core/matrix.hpp"
 #include "innik/core/random.hpp"
+#include "innik/nn/gemm.hpp"
 
 namespace innik {
 
@@ -89,9 +89,9 @@ class Mlp {
       const Eigen::Map<const Eigen::Matrix<T, 1, Eigen::Dynamic>> b(params + d.b_offset, d.out);
       RowMatRef<T> y = (l == last) ? out : RowMatRef<T>(cache.act[l]);
       if (l == 0) {
-        y.noalias() = x * W;
+        gemm<T>(false, x, false, W, false, y);
       } else {
-        y.noalias() = cache.act[l - 1] * W;
+        gemm<T>(false, cache.act[l - 1], false, W, false, y);
       }
       y.rowwise() += b;
       if (l != last) y = y.cwiseMax(T(0));
@@ -115,19 +115,19 @@ class Mlp {
       const bool top = (l + 1 == static_cast<int>(layers_.size()));
       const ConstRowMatRef<T> G = top ? d_out : ConstRowMatRef<T>(g_cur->topLeftCorner(B, d.out));
       if (l == 0) {
-        dW.noalias() += x.transpose() * G;
+        gemm<T>(true, x, false, G, true, dW);
       } else {
-        dW.noalias() += cache.act[l - 1].transpose() * G;
+        gemm<T>(true, cache.act[l - 1], false, G, true, dW);
       }
       db += G.colwise().sum();
       if (l > 0) {
         auto below = g_next->topLeftCorner(B, d.in);
-        below.noalias() = G * W.transpose();
+        gemm<T>(false, G, true, W, false, below);
         // ReLU passes the gradient where its output was positive.
         below = (cache.act[l - 1].array() > T(0)).select(below, T(0));
         std::swap(g_cur, g_next);
       } else if (d_x) {
-        d_x->noalias() = G * W.transpose();
+        gemm<T>(false, G, true, W, false, *d_x);
       }
     }
   }
