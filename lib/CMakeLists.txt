@@ -3,12 +3,15 @@ add_library(innik
   src/core/safetensors.cpp
   src/core/version.cpp
   src/data/dataset.cpp
+  src/data/resample.cpp
   src/density/density.cpp
   src/density/gaussian_mixture.cpp
   src/density/mmd.cpp
   src/eval/metrics.cpp
   src/eval/solution_metrics.cpp
   src/model/model.cpp
+  src/nn/conditional_inn.cpp
+  src/nn/conditional_sampling.cpp
   src/nn/inn.cpp
   src/robot/kinematics.cpp
   src/robot/prior.cpp
@@ -18,6 +21,8 @@ add_library(innik
   src/solve/solutions.cpp
   src/solve/solver.cpp
   src/train/bidirectional.cpp
+  src/train/conditional_loss.cpp
+  src/train/conditional_train.cpp
   src/train/expost.cpp
   src/train/losses.cpp
   src/train/nlopt_optimizer.cpp

@@ -1,0 +1,42 @@
+// Sampling the conditional INN: θ = g⁻¹(z; c(x)), z ~ N(0, τ²I).
+//
+// c(x) is the normalised feature vector of the target pose x. For planar
+// arms the features are the pose itself; a spatial robot changes only
+// conditional_features (position and two rotation columns, as IKFlow).
+#pragma once
+
+#include "innik/core/random.hpp"
+#include "innik/nn/conditional_inn.hpp"
+#include "innik/robot/kinematics.hpp"
+
+namespace innik {
+
+// Raw (unnormalised) pose features: how many, and their values for one pose
+// (pose_dim values in, conditional_feature_dim values out).
+int conditional_feature_dim(const Robot& robot);
+void conditional_features(const Robot& robot, const double* pose, double* features);
+
+// Writes the normalised condition rows of `rows` poses into cond (rows ×
+// cond_dim): features, normalised with the network's statistics, then the
+// SoftFlow level (`noise_level` = s / s_max; 0 at test time) if it has one.
+void fill_conditions(const ConditionalInn<float>& net, const Robot& robot, const double* poses,
+                     Eigen::Index rows, float noise_level, RowMat<float>& cond);
+
+struct ConditionalSampleWorkspace {
+  RowMat<float> z, cond, cond_row, theta;
+  ConditionalInn<float>::Workspace net;
+};
+
+// k samples of θ for one pose into ws.theta (k × dim; the first dof columns
+// are the joints, the rest padding). temperature τ > 0 scales the latents.
+// Throws std::invalid_argument naming "temperature" or "k".
+void sample_conditional(const ConditionalInn<float>& net, const Robot& robot, const double* pose,
+                        int k, double temperature, Rng& rng, ConditionalSampleWorkspace& ws);
+
+// One sample per row of poses (P × pose_dim): P × dof joint vectors, the
+// paper's protocol for the unrefined error.
+RowMatrixXd sample_conditional_rows(const ConditionalInn<float>& net, const Robot& robot,
+                                    const RowMatrixXd& poses, double temperature,
+                                    std::uint64_t seed);
+
+}  // namespace innik
