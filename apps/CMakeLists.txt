@@ -3,6 +3,7 @@ add_executable(innik_cli
   common.cpp
   cmd_data.cpp
   cmd_train.cpp
+  cmd_train_conditional.cpp
   cmd_eval.cpp
   cmd_compare.cpp
   cmd_solve.cpp

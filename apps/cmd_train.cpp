@@ -11,6 +11,7 @@
 #include "innik/train/expost.hpp"
 #include "innik/train/train.hpp"
 #include "train_command.hpp"
+#include "train_conditional.hpp"
 
 namespace innik::cli {
 namespace {
@@ -27,7 +28,7 @@ ExPostLossWeights method_weights(const std::string& method) {
     return w;
   }
   throw std::invalid_argument("--method: unknown '" + method +
-                              "' (expected expost, expost-literal or bidirectional)");
+                              "' (expected expost, expost-literal, bidirectional or conditional)");
 }
 
 // --optimizer adam | nlopt:ALG | adam+nlopt:ALG.
@@ -70,7 +71,9 @@ void run_train(const TrainArgs& a) {
   const JointPrior prior = JointPrior::paper(a.dof);
 
   TrainOptions o;
-  if (a.method == "bidirectional") {
+  if (a.method == "conditional") {
+    // Adam's settings below; run_train_conditional takes it from there.
+  } else if (a.method == "bidirectional") {
     o.method = TrainMethod::kBidirectional;
     if (a.w_forward >= 0) o.bidirectional.w_forward = a.w_forward;
     if (a.w_mmd_latent >= 0) o.bidirectional.w_latent = a.w_mmd_latent;
@@ -132,6 +135,13 @@ void run_train(const TrainArgs& a) {
   data_options.validation = std::min<std::int64_t>(10000, a.samples / 10);
   data_options.test = std::min<std::int64_t>(10000, a.samples / 10);
   const DataSplits data = load_or_generate_dataset(a.data_cache, *robot, prior, data_options);
+  if (a.method == "conditional") {
+    return run_train_conditional(a, robot, prior, o, data,
+                                 {{"samples", data_options.samples},
+                                  {"validation", data_options.validation},
+                                  {"test", data_options.test},
+                                  {"seed", data_options.seed}});
+  }
 
   Inn<float> inn(config);
   if (!a.quiet) {
@@ -222,7 +232,17 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--method", a->method,
                   "expost (L_s + L_r + reconstruction + inverse consistency, the variant "
                   "that works), expost-literal (the paper's INN 2: L_s + L_r) or "
-                  "bidirectional (INN 1: Ardizzone et al.'s MMD training)");
+                  "bidirectional (INN 1: Ardizzone et al.'s MMD training) or conditional "
+                  "(a conditional INN trained by maximum likelihood, docs/conditional.md)");
+  cmd->add_option("--softflow", a->softflow,
+                  "conditional: SoftFlow noise s ~ U(0, S) on the joints, given to the subnets "
+                  "(0: off)");
+  cmd->add_flag("--resample", a->resample,
+                "conditional: train on poses resampled by 1/density (even workspace coverage)");
+  cmd->add_option("--resample-cap", a->resample_cap,
+                  "conditional: largest weight ratio of --resample (default 100)");
+  cmd->add_option("--pad-std", a->pad_std,
+                  "conditional: std of the noise in the padding dimensions (default 0.01)");
   cmd->add_option("--hidden", a->hidden, "Units per hidden layer of each subnet")
       ->check(CLI::Range(1, 8192));
   cmd->add_option("--blocks", a->blocks, "Coupling blocks")->check(CLI::Range(1, 64));

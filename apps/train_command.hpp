@@ -32,6 +32,11 @@ struct TrainArgs {
   std::string optimizer = "adam";
   std::int64_t nlopt_batch = 20000;
   int nlopt_maxeval = 100, nlopt_rounds = 5;
+  // --method conditional: SoftFlow's s_max (0: off), resampling ∝ 1/p̂(x)
+  // with its weight-ratio cap, the padding noise.
+  double softflow = 0;
+  bool resample = false;
+  double resample_cap = 100, pad_std = 0.01;
 };
 
 // Trains and writes a.out (see innik train --help); exits with status 130

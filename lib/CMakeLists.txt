@@ -9,6 +9,7 @@ add_library(innik
   src/density/mmd.cpp
   src/eval/metrics.cpp
   src/eval/solution_metrics.cpp
+  src/model/conditional_model.cpp
   src/model/model.cpp
   src/nn/conditional_inn.cpp
   src/nn/conditional_sampling.cpp

@@ -70,9 +70,11 @@
 
 #include "core/atomic_file.hpp"
 #include "core/safetensors.hpp"
+#include "model/conditional_model.hpp"
 #include "innik/core/file_error.hpp"
 #include "innik/core/version.hpp"
 #include "innik/density/gaussian_mixture.hpp"
+#include "innik/nn/conditional_sampling.hpp"
 
 namespace innik {
 namespace {
@@ -573,13 +575,23 @@ IkModel decode_checked(std::string_view bytes, const std::string& path) {
   // Before anything is allocated from the config, so the file's own size
   // bounds what loading it costs.
   const int components = decoder.mixture_components(kind);
-  decoder.check_tensors(expected_tensors(config, n, m, kind, components));
+  std::vector<TensorSpec> specs = expected_tensors(config, n, m, kind, components);
+  const bool conditional = file.metadata.count("conditional") > 0;
+  ConditionalInnConfig conditional_config;
+  if (conditional) {
+    conditional_config = detail::read_conditional_config(file, n, path);
+    for (auto& [name, dtype, shape] : detail::conditional_tensors(conditional_config)) {
+      specs.push_back({name, dtype, shape});
+    }
+  }
+  decoder.check_tensors(specs);
 
   IkModel model;
   model.robot = std::move(robot);
   model.inn = decoder.inn(config);
   model.prior = decoder.prior(n);
   model.density = decoder.density(kind, n, m, components);
+  if (conditional) model.conditional = detail::read_conditional(file, conditional_config, path);
   model.method = decoder.meta("method");
   model.recipe_json = decoder.json_text("recipe");
   model.summary_json = decoder.json_text("summary");
@@ -668,6 +680,7 @@ IkModel::IkModel(const IkModel& other)
       prior(other.prior),
       inn(other.inn),
       density(other.density ? other.density->clone() : nullptr),
+      conditional(other.conditional),
       method(other.method),
       recipe_json(other.recipe_json),
       summary_json(other.summary_json) {}
@@ -701,6 +714,15 @@ void IkModel::validate() const {
     throw std::invalid_argument("density: dim " + std::to_string(density->dim()) +
                                 ", expected dof - pose_dim = " + std::to_string(n) + " - " +
                                 std::to_string(m) + " = " + std::to_string(n - m));
+  }
+  if (conditional) {
+    const int features = conditional_feature_dim(*robot) + (conditional->config().softflow ? 1 : 0);
+    if (conditional->dof() != n || conditional->cond_dim() != features) {
+      throw std::invalid_argument("conditional: dof " + std::to_string(conditional->dof()) +
+                                  " and cond_dim " + std::to_string(conditional->cond_dim()) +
+                                  ", expected " + std::to_string(n) + " and " +
+                                  std::to_string(features) + robot_text);
+    }
   }
   if (density->conditional() && density->pose_dim() != m) {
     throw std::invalid_argument("density: conditioned on a pose of dimension " +
@@ -751,6 +773,7 @@ std::string encode_model(const IkModel& model) {
   add_vector(&file, "prior.lower", model.prior.lower());
   add_vector(&file, "prior.upper", model.prior.upper());
   add_density(&file, *model.density);
+  if (model.conditional) detail::add_conditional(&file, *model.conditional);
 
   const InnConfig& config = inn.config();
   const json inn_json = {{"dim", config.dim},       {"blocks", config.blocks},

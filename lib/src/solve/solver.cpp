@@ -33,7 +33,13 @@ std::uint64_t pose_stream_seed(std::uint64_t seed, const double* pose, int size)
   return h;
 }
 
-bool SolveOptions::is_valid(std::string* why) const { return refine.is_valid(why); }
+bool SolveOptions::is_valid(std::string* why) const {
+  if (!(temperature > 0) || !std::isfinite(temperature)) {
+    if (why) *why = "temperature: must be finite and > 0, got " + std::to_string(temperature);
+    return false;
+  }
+  return refine.is_valid(why);
+}
 
 IkSolver::IkSolver(std::shared_ptr<const IkModel> model, SolveOptions options)
     : model_(std::move(model)), options_(std::move(options)) {
@@ -102,13 +108,20 @@ void IkSolver::solve(const Eigen::VectorXd& pose, int k, Solutions& out, SolveWo
 
   // k latent draws, one k-row inverse pass.
   Rng rng(pose_stream_seed(options_.seed, pose.data(), m));
-  ws.z.resize(k, d);
-  model.density->sample(rng, k, pose.data(), ws.z.data());
-  ws.in.resize(k, n);
-  ws.seeds.resize(k, n);
-  for (int c = 0; c < m; ++c) ws.in.col(c).setConstant(static_cast<float>(pose[c]));
-  ws.in.rightCols(d) = ws.z.cast<float>();
-  model.inn.inverse(ws.in, ws.seeds, ws.inn);
+  if (model.conditional) {
+    sample_conditional(*model.conditional, robot, pose.data(), k, options_.temperature, rng,
+                       ws.conditional);
+    ws.seeds.resize(k, n);
+    ws.seeds = ws.conditional.theta.leftCols(n);
+  } else {
+    ws.z.resize(k, d);
+    model.density->sample(rng, k, pose.data(), ws.z.data());
+    ws.in.resize(k, n);
+    ws.seeds.resize(k, n);
+    for (int c = 0; c < m; ++c) ws.in.col(c).setConstant(static_cast<float>(pose[c]));
+    ws.in.rightCols(d) = ws.z.cast<float>();
+    model.inn.inverse(ws.in, ws.seeds, ws.inn);
+  }
 
   out.pose = pose;
   out.solutions.resize(k);

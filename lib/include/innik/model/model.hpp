@@ -11,6 +11,7 @@
 #include <string_view>
 
 #include "innik/density/density.hpp"
+#include "innik/nn/conditional_inn.hpp"
 #include "innik/nn/inn.hpp"
 #include "innik/robot/kinematics.hpp"
 #include "innik/robot/prior.hpp"
@@ -26,6 +27,10 @@ struct IkModel {
   // Weights and permutations (a tiny placeholder until trained or loaded).
   Inn<float> inn{InnConfig{2, 1, 1, 0, 2.0, 0}};
   std::unique_ptr<LatentDensity> density;  // ex-post q(z) (or q(z | x))
+  // Set for a conditional model (issue 16, method "conditional"): seeds are
+  // θ = g⁻¹(z; c(x)), z ~ N(0, τ²I), and `inn` and `density` are unused
+  // placeholders (an identity block and N(0, I)) the file format requires.
+  std::shared_ptr<const ConditionalInn<float>> conditional;
   // How the model was made, as JSON text (innik never parses these to run
   // the model; they are kept for people and for `innik eval`/`plot`):
   std::string method = "expost";    // "expost", "expost-literal", "bidirectional", ...

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "innik/model/model.hpp"
+#include "innik/nn/conditional_sampling.hpp"
 #include "innik/solve/refine.hpp"
 #include "innik/solve/solutions.hpp"
 
@@ -24,6 +25,9 @@ struct SolveOptions {
   bool refine_seeds = true;  // false: the INN alone (solutions = seeds)
   RefineOptions refine;      // tolerance, iterations, backend, seed pull
   std::uint64_t seed = 0;    // latent draws; with the pose it fixes the result
+  // Conditional models: latents z ~ N(0, τ²I) (IKFlow: τ < 1 trades
+  // diversity for accuracy). Ex-post models ignore it.
+  double temperature = 1.0;
   bool is_valid(std::string* why) const;
 };
 
@@ -33,6 +37,7 @@ struct SolveWorkspace {
   RowMatrixXd z;            // k latent draws
   RowMat<float> in, seeds;  // [pose, z] and the inverse pass's θ̂
   Inn<float>::Workspace inn;
+  ConditionalSampleWorkspace conditional;
 };
 
 // Immutable after construction; solve() and solve_batch() are const and
