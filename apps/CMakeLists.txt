@@ -5,6 +5,7 @@ add_executable(innik_cli
   cmd_train.cpp
   cmd_train_conditional.cpp
   cmd_eval.cpp
+  eval_bands.cpp
   cmd_compare.cpp
   cmd_solve.cpp
   cmd_reproduce.cpp

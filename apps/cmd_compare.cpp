@@ -31,6 +31,7 @@ struct CompareArgs {
   std::int64_t reference_samples = ReferencePosteriorOptions{}.samples;
   double radius = ReferencePosteriorOptions{}.radius;
   bool json = false, csv = false;
+  double temperature = 1.0;  // conditional models' latent scale
 };
 
 struct Row {
@@ -90,12 +91,14 @@ void run_compare(const CompareArgs& a) {
     SolveOptions o;
     o.refine_seeds = false;
     o.seed = a.seed;
+    o.temperature = a.temperature;
     const IkSolver inn(model, o);
     rows.push_back({"inn", summarize_solutions(solve_each(inn, poses, a.k), &targets)});
   }
   {
     SolveOptions o;
     o.seed = a.seed;
+    o.temperature = a.temperature;
     const IkSolver inn(model, o);
     rows.push_back({"inn+refine", summarize_solutions(solve_each(inn, poses, a.k), &targets)});
   }
@@ -201,6 +204,8 @@ void add_compare_command(CLI::App& app) {
       ->check(CLI::Range(std::int64_t{1000}, std::int64_t{1} << 31));
   cmd->add_option("--radius", a->radius, "Acceptance radius of the reference posterior")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--temperature", a->temperature,
+                  "Conditional models: latents z ~ N(0, t^2 I) for the inn rows (default 1)");
   auto* json = cmd->add_flag("--json", a->json, "Print JSON");
   auto* csv = cmd->add_flag("--csv", a->csv, "Print CSV (one line per solver)");
   json->excludes(csv);

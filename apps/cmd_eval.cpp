@@ -6,6 +6,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "density_option.hpp"
+#include "eval_bands.hpp"
 #include "innik/eval/metrics.hpp"
 #include "innik/train/expost.hpp"
 
@@ -19,6 +20,9 @@ struct EvalArgs {
   std::uint64_t seed = 0;
   std::string refit;
   bool json = false;
+  bool bands = false;
+  std::int64_t uniform_targets = 10000;
+  double temperature = 1.0;
 };
 
 nlohmann::json stats_json(const IkErrorStats& s) {
@@ -34,6 +38,12 @@ nlohmann::json stats_json(const IkErrorStats& s) {
 void run_eval(const EvalArgs& a) {
   IkModel model = load_model(a.model);
   const DataSplits data = dataset_of(model);
+  if (model.conditional || a.bands) {
+    // Conditional models have no ex-post density: seeds through IkSolver.
+    BandArgs b{a.samples_per_pose, a.poses, a.uniform_targets, a.temperature, a.seed, a.json};
+    print_radius_bands(std::make_shared<const IkModel>(model), data.test, data.train.pose, b);
+    return;
+  }
   if (!a.refit.empty()) {
     model.density =
         fit_expost_density(density_spec_from_cli(a.refit, a.seed), model.inn, data.train);
@@ -120,6 +130,13 @@ void add_eval_command(CLI::App& app) {
                   "Refit this density on the training latents before evaluating "
                   "(gaussian, conditional-gaussian, gmm[:K], conditional-gmm[:K], "
                   "standard-normal); the file is unchanged");
+  cmd->add_flag("--bands", a->bands,
+                "Unrefined error per band of |x| (< 1, 1-2, > 2), on the test split and on "
+                "targets uniform over the workspace (always so for conditional models)");
+  cmd->add_option("--uniform-targets", a->uniform_targets, "--bands: uniform targets")
+      ->check(CLI::Range(std::int64_t{1}, std::int64_t{10000000}));
+  cmd->add_option("--temperature", a->temperature,
+                  "Conditional models: latents z ~ N(0, t^2 I) (default 1)");
   cmd->add_flag("--json", a->json, "Print JSON");
   cmd->callback([a] { run_eval(*a); });
 }

@@ -16,6 +16,7 @@ struct SolveArgs {
   std::uint64_t seed = 0;
   double seed_pull = 0, tolerance = 1e-9;
   bool no_refine = false, json = false;
+  double temperature = 1.0;
 };
 
 void run_solve(const SolveArgs& a) {
@@ -27,6 +28,7 @@ void run_solve(const SolveArgs& a) {
   o.refine.seed_pull = a.seed_pull;
   o.refine.tolerance = a.tolerance;
   o.seed = a.seed;
+  o.temperature = a.temperature;
   const IkSolver solver(model, o);
   const Solutions s = solver.solve(pose, a.k);
   if (a.json) {
@@ -91,6 +93,8 @@ void add_solve_command(CLI::App& app) {
   cmd->add_flag("--no-refine", a->no_refine, "The INN's seeds only")
       ->excludes(backend)
       ->excludes(pull);
+  cmd->add_option("--temperature", a->temperature,
+                  "Conditional models: latents z ~ N(0, t^2 I) (default 1)");
   cmd->add_flag("--json", a->json, "Print JSON");
   cmd->callback([a] { run_solve(*a); });
 }

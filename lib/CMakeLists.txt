@@ -8,6 +8,7 @@ add_library(innik
   src/density/gaussian_mixture.cpp
   src/density/mmd.cpp
   src/eval/metrics.cpp
+  src/eval/radius_bands.cpp
   src/eval/solution_metrics.cpp
   src/model/conditional_model.cpp
   src/model/model.cpp
