@@ -1,0 +1,189 @@
+#include "innik/train/conditional_train.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <string>
+
+#include "expect_invalid.hpp"
+#include "innik/core/file_error.hpp"
+#include "innik/data/resample.hpp"
+#include "innik/eval/radius_bands.hpp"
+#include "innik/model/model.hpp"
+#include "innik/nn/conditional_sampling.hpp"
+#include "innik/solve/solver.hpp"
+#include "tiny_training_data.hpp"
+
+namespace innik {
+namespace {
+
+const PlanarChain& robot() { return innik::testing::tiny_robot(); }
+const DataSplits& data() { return innik::testing::tiny_data(); }
+
+ConditionalInn<float> tiny_net(bool softflow = false) {
+  ConditionalInnConfig c;
+  c.dof = 4;
+  c.dim = 4;
+  c.softflow = softflow;
+  c.cond_dim = 2 + (softflow ? 1 : 0);
+  c.blocks = 4;
+  c.hidden = 32;
+  c.seed = 3;
+  ConditionalInn<float> net(c);
+  fit_condition_normalization(net, robot(), data().train);
+  return net;
+}
+
+TrainOptions tiny_options(int epochs) {
+  TrainOptions o;
+  o.epochs = epochs;
+  o.batch = 200;
+  o.schedule.lr = 3e-3;
+  o.seed = 5;
+  o.validation_samples = 2000;
+  return o;
+}
+
+std::string temp_path(const char* name) {
+  return ::testing::TempDir() + "/" + name + std::to_string(::getpid());
+}
+
+// Samples of an untrained network (θ = z ~ N(0, I)) miss by about the arm's
+// size; a second of maximum likelihood on 16000 poses brings them to 0.24
+// (measured with these seeds; 0.33 after the first epoch).
+TEST(ConditionalTrain, LikelihoodTrainingReachesTheTargets) {
+  ConditionalInn<float> net = tiny_net();
+  const RowMatrixXd val = data().validation.pose;
+  const double untrained = ik_error_stats(
+      robot(), sample_conditional_rows(net, robot(), val, 1.0, 1), val).rmse;
+  EXPECT_GT(untrained, 1.0);
+  const TrainSummary s = train_conditional(net, robot(), data(), tiny_options(6), {});
+  ASSERT_EQ(s.termination, TrainTermination::kEpochsDone) << s.message;
+  ASSERT_EQ(s.history.size(), 6u);
+  EXPECT_LT(s.history.back().val_loss, s.initial_val_loss - 3.0);
+  EXPECT_LT(s.history.back().val_rmse, 0.3);
+  EXPECT_NEAR(s.history.back().val_loss,
+              s.history.back().val_parts.latent - s.history.back().val_parts.log_det, 1e-9);
+}
+
+TEST(ConditionalTrain, SoftflowTrainsAndNeedsASoftflowNetwork) {
+  ConditionalTrainOptions c;
+  c.softflow_max = 0.02;
+  ConditionalInn<float> plain = tiny_net(false);
+  innik::testing::expect_invalid([&] { train_conditional(plain, robot(), data(), tiny_options(1), c); },
+                                 "softflow_max");
+  ConditionalInn<float> net = tiny_net(true);
+  const TrainSummary s = train_conditional(net, robot(), data(), tiny_options(4), c);
+  ASSERT_EQ(s.termination, TrainTermination::kEpochsDone) << s.message;
+  EXPECT_LT(s.history.back().val_rmse, 0.3);  // 0.24 measured
+}
+
+// Stopped after epoch 1 and resumed from its checkpoint, a run ends on the
+// weights of an uninterrupted one, bit for bit.
+TEST(ConditionalTrain, ResumedRunEqualsUninterruptedRun) {
+  ConditionalInn<float> whole = tiny_net();
+  train_conditional(whole, robot(), data(), tiny_options(2), {});
+  const std::string ckpt = temp_path("cond_ckpt");
+  ConditionalInn<float> part = tiny_net();
+  TrainOptions o = tiny_options(2);
+  o.checkpoint_path = ckpt;
+  o.on_epoch = [](const EpochReport&) { return false; };
+  const TrainSummary first = train_conditional(part, robot(), data(), o, {});
+  ASSERT_EQ(first.termination, TrainTermination::kStopped);
+  ConditionalInn<float> resumed = tiny_net();
+  TrainOptions r = tiny_options(2);
+  r.resume_from = ckpt;
+  const TrainSummary second = train_conditional(resumed, robot(), data(), r, {});
+  EXPECT_EQ(second.history.size(), 2u);
+  EXPECT_EQ(resumed.params(), whole.params());
+  TrainOptions other = tiny_options(3);
+  other.resume_from = ckpt;
+  innik::testing::expect_invalid(
+      [&] { train_conditional(resumed, robot(), data(), other, {}); }, "resume");
+  std::remove(ckpt.c_str());
+}
+
+IkModel conditional_model(const ConditionalInn<float>& net) {
+  IkModel m;
+  m.robot = std::make_shared<PlanarChain>(robot());
+  m.prior = JointPrior::paper(4);
+  m.inn = Inn<float>(InnConfig{4, 1, 1, 0, 2.0, 0});
+  m.density = std::make_unique<StandardNormal>(2);
+  m.conditional = std::make_shared<ConditionalInn<float>>(net);
+  m.method = "conditional";
+  return m;
+}
+
+// The file carries the network exactly, and IkSolver seeds from it: equal
+// seeds before and after, refined to the tolerance.
+TEST(ConditionalModel, RoundTripAndSolverSeeds) {
+  ConditionalInn<float> net = tiny_net(true);
+  ConditionalTrainOptions c;
+  c.softflow_max = 0.02;
+  train_conditional(net, robot(), data(), tiny_options(1), c);
+  const auto before = std::make_shared<const IkModel>(conditional_model(net));
+  const auto after = std::make_shared<const IkModel>(decode_model(encode_model(*before), "mem"));
+  ASSERT_TRUE(after->conditional);
+  EXPECT_EQ(after->conditional->params(), net.params());
+  EXPECT_EQ(after->conditional->permutations(), net.permutations());
+  EXPECT_EQ(after->conditional->cond_std(), net.cond_std());
+  EXPECT_TRUE(after->conditional->config().softflow);
+  const Eigen::Vector2d pose = data().test.pose.row(0).transpose();
+  const Solutions a = IkSolver(before).solve(pose, 8), b = IkSolver(after).solve(pose, 8);
+  for (int i = 0; i < 8; ++i) {
+    EXPECT_EQ(a.solutions[i].seed, b.solutions[i].seed);
+    EXPECT_TRUE(b.solutions[i].converged);
+  }
+  SolveOptions cold;
+  cold.temperature = 0.25;
+  cold.refine_seeds = false;
+  const Solutions t = IkSolver(after, cold).solve(pose, 8);
+  EXPECT_NE(t.solutions[0].seed, a.solutions[0].seed);
+  SolveOptions bad;
+  bad.temperature = 0;
+  innik::testing::expect_invalid([&] { IkSolver s(after, bad); }, "temperature");
+}
+
+TEST(ConditionalModel, LoaderRefusesAConditionalNetOfTheWrongSize) {
+  IkModel m = conditional_model(tiny_net());
+  std::string bytes = encode_model(m);
+  const std::string key = "\\\"dof\\\":4";
+  const auto at = bytes.find(key);
+  ASSERT_NE(at, std::string::npos);
+  bytes.replace(at, key.size(), "\\\"dof\\\":5");
+  EXPECT_THROW(decode_model(bytes, "mem"), FileError);
+}
+
+// 90 % of the rows in one histogram cell, 10 % in another: weights 1 and 9
+// give even halves; a cap of 2 gives 0.1·2 / (0.9 + 0.2) = 0.18.
+TEST(Resample, InverseDensityEvensOutAndRespectsTheCap) {
+  Dataset d;
+  d.theta = RowMatrixXd::Zero(10000, 1);
+  d.pose = RowMatrixXd::Zero(10000, 2);
+  for (int i = 0; i < 1000; ++i) d.pose.row(i) << 1.0, 1.0;
+  for (int i = 0; i < 1000; ++i) d.theta(i, 0) = 1;
+  ResampleOptions o;
+  o.bins = 4;
+  EXPECT_NEAR(resample_inverse_density(d, o).theta.mean(), 0.5, 0.02);
+  o.cap = 2;
+  EXPECT_NEAR(resample_inverse_density(d, o).theta.mean(), 0.2 / 1.1, 0.02);
+  o.cap = 0.5;
+  innik::testing::expect_invalid([&] { resample_inverse_density(d, o); }, "cap");
+}
+
+TEST(RadiusBands, UniformTargetsStayInTheSupportAndBandsPartition) {
+  const RowMatrixXd all = uniform_workspace_targets(robot(), 4000, 1);
+  EXPECT_LE(all.rowwise().norm().maxCoeff(), 2.5);
+  EXPECT_LT(all.col(0).minCoeff(), -2.0);  // the whole disc
+  const RowMatrixXd seen = uniform_workspace_targets(robot(), 4000, 1, &data().train.pose);
+  EXPECT_GT(seen.col(0).minCoeff(), -2.0);  // the prior never reaches behind the base
+  const auto model = std::make_shared<const IkModel>(conditional_model(tiny_net()));
+  const RadiusBandReport r = radius_band_errors(IkSolver(model), seen.topRows(300), 2);
+  ASSERT_EQ(r.bands.size(), 3u);
+  EXPECT_EQ(r.bands[0].targets + r.bands[1].targets + r.bands[2].targets, 300);
+  EXPECT_EQ(r.overall.count, 600);
+}
+
+}  // namespace
+}  // namespace innik
