@@ -154,4 +154,39 @@ TEST(DocsTest, NumpyReaderMatchesTheLibrary) {
   }
 }
 
+// The reader's conditional part (docs/conditional.md) against the library:
+// θ = g⁻¹(0; c(f(θ₀))) of the committed conditional model, numpy's float64
+// from the stored float weights against the library's double network.
+TEST(DocsTest, NumpyReaderRunsTheConditionalNetwork) {
+  const std::string python = python_with_numpy();
+  if (python.empty()) GTEST_SKIP() << "no python3 with numpy";
+  const fs::path model_path = kSource / "models" / "planar4-conditional.innik";
+  const innik::IkModel model = innik::load_model(model_path.string());
+  ASSERT_TRUE(model.conditional);
+  const std::string cmd = python + " '" + (kSource / "tests/python/read_model.py").string() +
+                          "' '" + model_path.string() + "' 0.3 -0.4 0.5 -0.6";
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string out;
+  char buf[256];
+  while (std::fgets(buf, sizeof buf, pipe)) out += buf;
+  ASSERT_EQ(WEXITSTATUS(::pclose(pipe)), 0) << out;
+  const auto lines = parse_lines(out);
+  ASSERT_EQ(lines.count("conditional_seed"), 1u) << out;
+  const innik::ConditionalInn<double> net = model.conditional->cast<double>();
+  const Eigen::VectorXd pose = model.robot->forward(Eigen::Vector4d(0.3, -0.4, 0.5, -0.6));
+  innik::RowMat<double> cond(1, net.cond_dim()), z = innik::RowMat<double>::Zero(1, net.dim());
+  innik::RowMat<double> theta(1, net.dim());
+  cond.setZero();
+  for (int i = 0; i < 2; ++i) cond(0, i) = (pose[i] - net.cond_mean()[i]) / net.cond_std()[i];
+  innik::ConditionalInn<double>::Workspace ws;
+  net.inverse(z, cond, theta, ws);
+  ASSERT_EQ(lines.at("conditional_seed").size(), 4u);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_NEAR(std::stod(lines.at("conditional_seed")[i]), theta(0, i), 1e-12) << "joint " << i;
+  }
+  // The network's mode for that pose lands near it: a trained model.
+  EXPECT_LT(std::stod(lines.at("conditional_seed_error").at(0)), 0.05);
+}
+
 }  // namespace

@@ -48,7 +48,10 @@
 //     recipe          JSON text: training options and dataset settings
 //     summary         JSON text: the training summary
 //     innik_version   the innik that wrote the file (informational)
-//   All keys are required; other keys are ignored, so tools may add notes.
+//     conditional     optional: a conditional model's network config (JSON),
+//                     with its cond.* tensors (model/conditional_model.hpp)
+//   All keys but conditional are required; other keys are ignored, so tools
+//   may add notes.
 //
 // Loading treats the file as untrusted: every check happens before anything
 // is sized from the file's contents, and every problem is a FileError.
