@@ -22,6 +22,7 @@ struct EvalArgs {
   bool json = false;
   bool bands = false;
   std::int64_t uniform_targets = 10000;
+  std::int64_t support_min_count = 1;
   double temperature = 1.0;
 };
 
@@ -40,7 +41,8 @@ void run_eval(const EvalArgs& a) {
   const DataSplits data = dataset_of(model);
   if (model.conditional || a.bands) {
     // Conditional models have no ex-post density: seeds through IkSolver.
-    BandArgs b{a.samples_per_pose, a.poses, a.uniform_targets, a.temperature, a.seed, a.json};
+    BandArgs b{a.samples_per_pose, a.poses, a.uniform_targets, a.support_min_count,
+               a.temperature, a.seed, a.json};
     print_radius_bands(std::make_shared<const IkModel>(model), data.test, data.train.pose, b);
     return;
   }
@@ -135,6 +137,10 @@ void add_eval_command(CLI::App& app) {
                 "targets uniform over the workspace (always so for conditional models)");
   cmd->add_option("--uniform-targets", a->uniform_targets, "--bands: uniform targets")
       ->check(CLI::Range(std::int64_t{1}, std::int64_t{10000000}));
+  cmd->add_option("--support-min-count", a->support_min_count,
+                  "--bands: uniform targets only where a 64x64 grid cell holds this many "
+                  "training poses (default 1)")
+      ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 40));
   cmd->add_option("--temperature", a->temperature,
                   "Conditional models: latents z ~ N(0, t^2 I) (default 1)");
   cmd->add_flag("--json", a->json, "Print JSON");
