@@ -41,8 +41,13 @@ void run_eval(const EvalArgs& a) {
   const DataSplits data = dataset_of(model);
   if (model.conditional || a.bands) {
     // Conditional models have no ex-post density: seeds through IkSolver.
-    BandArgs b{a.samples_per_pose, a.poses, a.uniform_targets, a.support_min_count,
-               a.temperature, a.seed, a.json};
+    BandArgs b{a.samples_per_pose,
+               a.poses,
+               a.uniform_targets,
+               a.support_min_count,
+               a.temperature,
+               a.seed,
+               a.json};
     print_radius_bands(std::make_shared<const IkModel>(model), data.test, data.train.pose, b);
     return;
   }

@@ -78,10 +78,11 @@ void run_train_conditional(const TrainArgs& a, std::shared_ptr<const Robot> robo
   model.density = std::make_unique<StandardNormal>(robot->dof() - robot->pose_dim());
   model.conditional = net;
   model.method = "conditional";
-  model.recipe_json = nlohmann::json{{"train", nlohmann::json::parse(to_json(o))},
-                                     {"conditional", nlohmann::json::parse(to_json(c))},
-                                     {"dataset", dataset}}
-                          .dump();
+  model.recipe_json = nlohmann::json{
+      {"train", nlohmann::json::parse(to_json(o))},
+      {"conditional", nlohmann::json::parse(to_json(c))},
+      {"dataset",
+       dataset}}.dump();
   model.summary_json = to_json(summary);
   save_model(a.out, model);
   if (summary.termination == TrainTermination::kTimeBudget) {

@@ -46,9 +46,10 @@ void print_radius_bands(const std::shared_ptr<const IkModel>& model, const Datas
   o.temperature = a.temperature;
   const IkSolver solver(model, o);
   const Eigen::Index P = a.poses > 0 ? std::min<Eigen::Index>(a.poses, test.size()) : test.size();
-  const RadiusBandReport paper = radius_band_errors(solver, test.pose.topRows(P), a.samples_per_pose);
-  const RowMatrixXd uniform = uniform_workspace_targets(*model->robot, a.uniform_targets, a.seed, &support,
-                                                     a.support_min_count);
+  const RadiusBandReport paper =
+      radius_band_errors(solver, test.pose.topRows(P), a.samples_per_pose);
+  const RowMatrixXd uniform = uniform_workspace_targets(*model->robot, a.uniform_targets, a.seed,
+                                                        &support, a.support_min_count);
   const RadiusBandReport even = radius_band_errors(solver, uniform, a.samples_per_pose);
   if (a.json) {
     std::cout << nlohmann::json{{"method", model->method},
@@ -60,10 +61,11 @@ void print_radius_bands(const std::shared_ptr<const IkModel>& model, const Datas
               << "\n";
     return;
   }
-  std::printf("model        %s, %d DOF, temperature %g, %d unrefined samples per target; uniform "
-              "targets where a 64x64 grid cell holds >= %lld training poses\n",
-              model->method.c_str(), model->dof(), a.temperature, a.samples_per_pose,
-              static_cast<long long>(a.support_min_count));
+  std::printf(
+      "model        %s, %d DOF, temperature %g, %d unrefined samples per target; uniform "
+      "targets where a 64x64 grid cell holds >= %lld training poses\n",
+      model->method.c_str(), model->dof(), a.temperature, a.samples_per_pose,
+      static_cast<long long>(a.support_min_count));
   std::printf("%-22s %8s %8s %17s %17s %17s\n", "targets", "RMSE", "median", "|x|<1 (targets)",
               "1-2", ">2");
   print_row(("paper test split (" + std::to_string(P) + ")").c_str(), paper);

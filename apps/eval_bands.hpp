@@ -14,7 +14,7 @@ namespace innik::cli {
 
 struct BandArgs {
   int samples_per_pose = 10;
-  std::int64_t poses = 0;           // of the test split (0: all)
+  std::int64_t poses = 0;  // of the test split (0: all)
   std::int64_t uniform_targets = 10000;
   std::int64_t support_min_count = 1;  // training poses per grid cell
   double temperature = 1.0;

@@ -55,8 +55,8 @@ std::string temp_path(const char* name) {
 TEST(ConditionalTrain, LikelihoodTrainingReachesTheTargets) {
   ConditionalInn<float> net = tiny_net();
   const RowMatrixXd val = data().validation.pose;
-  const double untrained = ik_error_stats(
-      robot(), sample_conditional_rows(net, robot(), val, 1.0, 1), val).rmse;
+  const double untrained =
+      ik_error_stats(robot(), sample_conditional_rows(net, robot(), val, 1.0, 1), val).rmse;
   EXPECT_GT(untrained, 1.0);
   const TrainSummary s = train_conditional(net, robot(), data(), tiny_options(6), {});
   ASSERT_EQ(s.termination, TrainTermination::kEpochsDone) << s.message;
@@ -71,8 +71,8 @@ TEST(ConditionalTrain, SoftflowTrainsAndNeedsASoftflowNetwork) {
   ConditionalTrainOptions c;
   c.softflow_max = 0.02;
   ConditionalInn<float> plain = tiny_net(false);
-  innik::testing::expect_invalid([&] { train_conditional(plain, robot(), data(), tiny_options(1), c); },
-                                 "softflow_max");
+  innik::testing::expect_invalid(
+      [&] { train_conditional(plain, robot(), data(), tiny_options(1), c); }, "softflow_max");
   ConditionalInn<float> net = tiny_net(true);
   const TrainSummary s = train_conditional(net, robot(), data(), tiny_options(4), c);
   ASSERT_EQ(s.termination, TrainTermination::kEpochsDone) << s.message;
@@ -99,8 +99,8 @@ TEST(ConditionalTrain, ResumedRunEqualsUninterruptedRun) {
   EXPECT_EQ(resumed.params(), whole.params());
   TrainOptions other = tiny_options(3);
   other.resume_from = ckpt;
-  innik::testing::expect_invalid(
-      [&] { train_conditional(resumed, robot(), data(), other, {}); }, "resume");
+  innik::testing::expect_invalid([&] { train_conditional(resumed, robot(), data(), other, {}); },
+                                 "resume");
   std::remove(ckpt.c_str());
 }
 

@@ -39,7 +39,8 @@ Dataset resample_inverse_density(const Dataset& data, const ResampleOptions& o) 
     std::int64_t c = 0;
     for (int d = 0; d < dims; ++d) {
       const double span = std::max(hi[d] - lo[d], 1e-12);
-      const int b = std::min(o.bins - 1, static_cast<int>((data.pose(i, d) - lo[d]) / span * o.bins));
+      const int b =
+          std::min(o.bins - 1, static_cast<int>((data.pose(i, d) - lo[d]) / span * o.bins));
       c = c * o.bins + b;
     }
     cell[i] = c;

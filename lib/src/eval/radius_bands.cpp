@@ -27,7 +27,8 @@ RowMatrixXd uniform_workspace_targets(const Robot& robot, std::int64_t count, st
   };
   std::vector<std::int64_t> counts(kGrid * kGrid, 0);
   if (support) {
-    for (Eigen::Index r = 0; r < support->rows(); ++r) ++counts[cell((*support)(r, 0), (*support)(r, 1))];
+    for (Eigen::Index r = 0; r < support->rows(); ++r)
+      ++counts[cell((*support)(r, 0), (*support)(r, 1))];
     if (*std::max_element(counts.begin(), counts.end()) < min_count) {
       throw std::invalid_argument("support: no grid cell holds " + std::to_string(min_count) +
                                   " poses");
@@ -88,7 +89,8 @@ RadiusBandReport radius_band_errors(const IkSolver& solver, const RowMatrixXd& p
       if (band[i] == static_cast<int>(e)) rows.push_back(i);
     }
     rb.targets = static_cast<std::int64_t>(rows.size()) / k;
-    if (!rows.empty()) rb.stats = ik_error_stats(robot, thetas(rows, Eigen::all), targets(rows, Eigen::all));
+    if (!rows.empty())
+      rb.stats = ik_error_stats(robot, thetas(rows, Eigen::all), targets(rows, Eigen::all));
     r.bands.push_back(rb);
   }
   return r;

@@ -27,7 +27,8 @@ void add_conditional(TensorFile* file, const ConditionalInn<float>& net) {
       for (std::size_t l = 0; l < layers.size(); ++l) {
         const DenseLayout& d = layers[l];
         const int b = static_cast<int>(k), ll = static_cast<int>(l);
-        file->tensors[layer(b, j, ll, "weight")] = make_tensor(p.data() + d.w_offset, {d.in, d.out});
+        file->tensors[layer(b, j, ll, "weight")] =
+            make_tensor(p.data() + d.w_offset, {d.in, d.out});
         file->tensors[layer(b, j, ll, "bias")] = make_tensor(p.data() + d.b_offset, {d.out});
       }
     }
@@ -40,12 +41,17 @@ void add_conditional(TensorFile* file, const ConditionalInn<float>& net) {
   file->tensors["cond.mean"] = make_tensor(net.cond_mean().data(), {net.cond_dim()});
   file->tensors["cond.std"] = make_tensor(net.cond_std().data(), {net.cond_dim()});
   const ConditionalInnConfig& c = net.config();
-  file->metadata["conditional"] =
-      nlohmann::json{{"dof", c.dof},       {"dim", c.dim},         {"cond_dim", c.cond_dim},
-                     {"softflow", c.softflow}, {"blocks", c.blocks}, {"hidden", c.hidden},
-                     {"hidden_layers", c.hidden_layers}, {"clamp", c.clamp},
-                     {"pad_std", c.pad_std}, {"seed", c.seed}}
-          .dump();
+  file->metadata["conditional"] = nlohmann::json{
+      {"dof", c.dof},
+      {"dim", c.dim},
+      {"cond_dim", c.cond_dim},
+      {"softflow", c.softflow},
+      {"blocks", c.blocks},
+      {"hidden", c.hidden},
+      {"hidden_layers", c.hidden_layers},
+      {"clamp", c.clamp},
+      {"pad_std", c.pad_std},
+      {"seed", c.seed}}.dump();
 }
 
 ConditionalInnConfig read_conditional_config(const TensorFile& file, int dof,
@@ -71,8 +77,9 @@ ConditionalInnConfig read_conditional_config(const TensorFile& file, int dof,
     c.hidden_layers = integer("hidden_layers");
     if (!j.at("softflow").is_boolean() || !j.at("clamp").is_number() ||
         !j.at("pad_std").is_number() || !j.at("seed").is_number_unsigned()) {
-      throw FileError(path, "metadata \"conditional\": softflow, clamp, pad_std or seed "
-                            "has the wrong type");
+      throw FileError(path,
+                      "metadata \"conditional\": softflow, clamp, pad_std or seed "
+                      "has the wrong type");
     }
     c.softflow = j.at("softflow");
     c.clamp = j.at("clamp");

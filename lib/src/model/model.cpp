@@ -73,11 +73,11 @@
 
 #include "core/atomic_file.hpp"
 #include "core/safetensors.hpp"
-#include "model/conditional_model.hpp"
 #include "innik/core/file_error.hpp"
 #include "innik/core/version.hpp"
 #include "innik/density/gaussian_mixture.hpp"
 #include "innik/nn/conditional_sampling.hpp"
+#include "model/conditional_model.hpp"
 
 namespace innik {
 namespace {

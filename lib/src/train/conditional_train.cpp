@@ -76,8 +76,8 @@ std::string run_context(const ConditionalInn<float>& net, const Robot& robot,
                         const ConditionalTrainOptions& c) {
   const ConditionalInnConfig& k = net.config();
   return nlohmann::json{{"net",
-                         {k.dof, k.dim, k.cond_dim, k.softflow, k.blocks, k.hidden,
-                          k.hidden_layers, k.clamp, k.pad_std, k.seed}},
+                         {k.dof, k.dim, k.cond_dim, k.softflow, k.blocks, k.hidden, k.hidden_layers,
+                          k.clamp, k.pad_std, k.seed}},
                         {"robot", robot.id()},
                         {"data", {data.train.size(), data.validation.size(), data.seed}},
                         {"batch", o.batch},
@@ -105,10 +105,12 @@ void write_checkpoint(const std::string& path, const ConditionalInn<float>& net,
   f.metadata["format"] = "innik-conditional-checkpoint";
   f.metadata["context"] = context;
   f.metadata["optimizer"] = nlohmann::json(s.values).dump();
-  f.metadata["progress"] =
-      nlohmann::json{{"epoch", p.epoch}, {"step", p.step}, {"samples", p.samples},
-                     {"seconds", p.seconds_before}, {"history", p.history}}
-          .dump();
+  f.metadata["progress"] = nlohmann::json{
+      {"epoch", p.epoch},
+      {"step", p.step},
+      {"samples", p.samples},
+      {"seconds", p.seconds_before},
+      {"history", p.history}}.dump();
   detail::save_safetensors(path, f);
 }
 
@@ -127,8 +129,10 @@ void read_checkpoint(const std::string& path, ConditionalInn<float>& net, Optimi
     throw FileError(path, "not a conditional-INN checkpoint");
   }
   if (meta("context") != context) {
-    throw std::invalid_argument("resume: the checkpoint belongs to another network, dataset or "
-                                "recipe (" + meta("context") + "; this run: " + context + ")");
+    throw std::invalid_argument(
+        "resume: the checkpoint belongs to another network, dataset or "
+        "recipe (" +
+        meta("context") + "; this run: " + context + ")");
   }
   try {
     const auto params = detail::read_f32(f, "params", {net.num_params()}, path);
@@ -247,9 +251,10 @@ TrainSummary train_conditional(ConditionalInn<float>& net, const Robot& robot,
                                 " SoftFlow condition");
   }
   if (data.train.size() < o.batch) throw std::invalid_argument("batch: larger than the data");
-  const Dataset train_set = c.resample ? resample_inverse_density(data.train, c.resample_options)
-                                       : data.train;
-  const Eigen::Index val_rows = std::min<Eigen::Index>(o.validation_samples, data.validation.size());
+  const Dataset train_set =
+      c.resample ? resample_inverse_density(data.train, c.resample_options) : data.train;
+  const Eigen::Index val_rows =
+      std::min<Eigen::Index>(o.validation_samples, data.validation.size());
   Dataset val{data.validation.theta.topRows(val_rows), data.validation.pose.topRows(val_rows)};
   const std::int64_t total_steps = std::int64_t{o.epochs} * (train_set.size() / o.batch);
   AdamOptimizer opt(net.num_params(), o.adam, o.schedule, o.batch, total_steps);
@@ -267,7 +272,9 @@ TrainSummary train_conditional(ConditionalInn<float>& net, const Robot& robot,
   TrainSummary summary;
   const auto t0 = Clock::now();
   auto last_checkpoint = t0;
-  auto validate = [&] { return val_objective.parts(nullptr, val_rows, kValidationStream, 0, nullptr); };
+  auto validate = [&] {
+    return val_objective.parts(nullptr, val_rows, kValidationStream, 0, nullptr);
+  };
   summary.initial_val_loss = validate().total;
   auto save = [&](const Progress& at) {
     if (o.checkpoint_path.empty()) return;

@@ -26,10 +26,10 @@ struct RadiusBandReport {
 // Targets uniform by area over a planar arm's workspace: the annulus
 // max(0, 2·max l − Σl) <= |x| <= Σl, restricted, when `support` is given, to
 // where its poses lie: cells of a 64×64 grid over the annulus's square
-// holding at least min_count of them (default: any training pose). The paper's prior (std 0.5 rad per
-// joint) almost never reaches behind the base; p(θ | x) there is not what a
-// model of that data can learn, so the reachable disc is not the test.
-// Throws std::invalid_argument naming "robot" (not a PlanarChain), "count"
+// holding at least min_count of them (default: any training pose). The paper's prior (std 0.5 rad
+// per joint) almost never reaches behind the base; p(θ | x) there is not what a model of that data
+// can learn, so the reachable disc is not the test. Throws std::invalid_argument naming "robot"
+// (not a PlanarChain), "count"
 // (< 1) or "support" (no cell holds min_count poses).
 RowMatrixXd uniform_workspace_targets(const Robot& robot, std::int64_t count, std::uint64_t seed,
                                       const RowMatrixXd* support = nullptr,

@@ -108,8 +108,8 @@ class ConditionalInn {
   // grad and writes dL/d input and dL/d cond where those are not null.
   void backward_forward(const ConstRowMatRef<T>& d_z, const T* d_log_det, Workspace& ws, T* grad,
                         RowMatRef<T>* d_theta, RowMatRef<T>* d_cond) const;
-  void backward_inverse(const ConstRowMatRef<T>& d_theta, Workspace& ws, T* grad,
-                        RowMatRef<T>* d_z, RowMatRef<T>* d_cond) const;
+  void backward_inverse(const ConstRowMatRef<T>& d_theta, Workspace& ws, T* grad, RowMatRef<T>* d_z,
+                        RowMatRef<T>* d_cond) const;
 
   template <typename U>
   ConditionalInn<U> cast() const {
