@@ -176,7 +176,7 @@ TEST(RadiusBands, UniformTargetsStayInTheSupportAndBandsPartition) {
   const RowMatrixXd all = uniform_workspace_targets(robot(), 4000, 1);
   EXPECT_LE(all.rowwise().norm().maxCoeff(), 2.5);
   EXPECT_LT(all.col(0).minCoeff(), -2.0);  // the whole disc
-  const RowMatrixXd seen = uniform_workspace_targets(robot(), 4000, 1, &data().train.pose);
+  const RowMatrixXd seen = uniform_workspace_targets(robot(), 4000, 1, &data().train.pose, 10);
   EXPECT_GT(seen.col(0).minCoeff(), -2.0);  // the prior never reaches behind the base
   const auto model = std::make_shared<const IkModel>(conditional_model(tiny_net()));
   const RadiusBandReport r = radius_band_errors(IkSolver(model), seen.topRows(300), 2);
