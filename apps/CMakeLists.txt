@@ -5,7 +5,9 @@ add_executable(innik_cli
   numbers.cpp
   cmd_data.cpp
   cmd_train.cpp
+  cmd_train_conditional.cpp
   cmd_eval.cpp
+  eval_bands.cpp
   cmd_compare.cpp
   cmd_solve.cpp
   cmd_reproduce.cpp

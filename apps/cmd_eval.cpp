@@ -9,6 +9,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "density_option.hpp"
+#include "eval_bands.hpp"
 #include "innik/eval/metrics.hpp"
 #include "innik/train/expost.hpp"
 #include "memory.hpp"
@@ -23,6 +24,10 @@ struct EvalArgs {
   std::uint64_t seed = 0;
   std::string refit;
   bool json = false;
+  bool bands = false;
+  std::int64_t uniform_targets = 10000;
+  std::int64_t support_min_count = 1;
+  double temperature = 1.0;
 };
 
 nlohmann::json stats_json(const IkErrorStats& s) {
@@ -44,6 +49,18 @@ void run_eval(const EvalArgs& a) {
                    std::to_string(poses) + " test poses",
                double(poses) * a.samples_per_pose * (2.0 * loaded.dof() + 2) * sizeof(double));
   const DataSplits data = dataset_of(loaded);
+  if (loaded.conditional() || a.bands) {
+    // Conditional models have no ex-post density: seeds through IkSolver.
+    BandArgs b{a.samples_per_pose,
+               a.poses,
+               a.uniform_targets,
+               a.support_min_count,
+               a.temperature,
+               a.seed,
+               a.json};
+    print_radius_bands(std::make_shared<const IkModel>(loaded), data.test, data.train.pose, b);
+    return;
+  }
   const IkModel model =
       a.refit.empty()
           ? loaded
@@ -137,6 +154,17 @@ void add_eval_command(CLI::App& app) {
                   "Refit this density on the training latents before evaluating "
                   "(gaussian, conditional-gaussian, gmm[:K], conditional-gmm[:K], "
                   "standard-normal); the file is unchanged");
+  cmd->add_flag("--bands", a->bands,
+                "Unrefined error per band of |x| (< 1, 1-2, > 2), on the test split and on "
+                "targets uniform over the workspace (always so for conditional models)");
+  cmd->add_option("--uniform-targets", a->uniform_targets, "--bands: uniform targets")
+      ->check(CLI::Range(std::int64_t{1}, std::int64_t{10000000}));
+  cmd->add_option("--support-min-count", a->support_min_count,
+                  "--bands: uniform targets only where a 64x64 grid cell holds this many "
+                  "training poses (default 1)")
+      ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 40));
+  cmd->add_option("--temperature", a->temperature,
+                  "Conditional models: latents z ~ N(0, t^2 I) (default 1)");
   cmd->add_flag("--json", a->json, "Print JSON");
   cmd->callback([a] { run_eval(*a); });
 }

@@ -48,7 +48,10 @@
 //     recipe          JSON text: training options and dataset settings
 //     summary         JSON text: the training summary
 //     innik_version   the innik that wrote the file (informational)
-//   All keys are required; other keys are ignored, so tools may add notes.
+//     conditional     optional: a conditional model's network config (JSON),
+//                     with its cond.* tensors (model/conditional_model.hpp)
+//   All keys but conditional are required; other keys are ignored, so tools
+//   may add notes.
 //
 // Loading treats the file as untrusted: every check happens before anything
 // is sized from the file's contents, and every problem is a FileError.
@@ -76,6 +79,8 @@
 #include "innik/core/version.hpp"
 #include "innik/density/gaussian_mixture.hpp"
 #include "model/float_range.hpp"
+#include "innik/nn/conditional_sampling.hpp"
+#include "model/conditional_model.hpp"
 
 namespace innik {
 namespace {
@@ -526,17 +531,29 @@ IkModel decode_checked(std::string_view bytes, const std::string& path,
   // Before anything is allocated from the config, so the file's own size
   // bounds what loading it costs.
   const int components = decoder.mixture_components(kind);
-  decoder.check_tensors(expected_tensors(config, n, m, kind, components));
+  std::vector<TensorSpec> specs = expected_tensors(config, n, m, kind, components);
+  const bool conditional = file.metadata.count("conditional") > 0;
+  ConditionalInnConfig conditional_config;
+  if (conditional) {
+    conditional_config = detail::read_conditional_config(file, n, path);
+    for (auto& [name, dtype, shape] : detail::conditional_tensors(conditional_config)) {
+      specs.push_back({name, dtype, shape});
+    }
+  }
+  decoder.check_tensors(specs);
 
   ModelProvenance provenance;
   provenance.method = decoder.meta("method");
   provenance.recipe_json = decoder.json_text("recipe");
   provenance.summary_json = decoder.json_text("summary");
   provenance.dataset = decoder.dataset_recipe(provenance.recipe_json);
+  std::shared_ptr<const ConditionalInn<float>> conditional_inn;
+  if (conditional) conditional_inn = detail::read_conditional(file, conditional_config, path);
   std::optional<IkModel> model;
   try {
     model.emplace(std::move(robot), decoder.prior(n), decoder.inn(config),
-                  decoder.density(kind, n, m, components), std::move(provenance));
+                  decoder.density(kind, n, m, components), std::move(provenance),
+                  std::move(conditional_inn));
   } catch (const std::invalid_argument& e) {
     throw decoder.fail(std::string("inconsistent model: ") + e.what());
   }
@@ -621,7 +638,7 @@ void add_density(TensorFile* file, const LatentDensity& density) {
 // The consistency of a model's parts; throws std::invalid_argument naming
 // the part.
 void check_model(const Robot* robot, const JointPrior& prior, const Inn<float>& inn,
-                 const LatentDensity* density) {
+                 const LatentDensity* density, const ConditionalInn<float>* conditional) {
   if (!robot) throw std::invalid_argument("robot: the model has no robot");
   if (!density) {
     throw std::invalid_argument("density: the model has no latent density");
@@ -645,6 +662,15 @@ void check_model(const Robot* robot, const JointPrior& prior, const Inn<float>& 
                                 ", expected dof - pose_dim = " + std::to_string(n) + " - " +
                                 std::to_string(m) + " = " + std::to_string(n - m));
   }
+  if (conditional) {
+    const int features = conditional_feature_dim(*robot) + (conditional->config().softflow ? 1 : 0);
+    if (conditional->dof() != n || conditional->cond_dim() != features) {
+      throw std::invalid_argument("conditional: dof " + std::to_string(conditional->dof()) +
+                                  " and cond_dim " + std::to_string(conditional->cond_dim()) +
+                                  ", expected " + std::to_string(n) + " and " +
+                                  std::to_string(features) + robot_text);
+    }
+  }
   if (density->conditional() && density->pose_dim() != m) {
     throw std::invalid_argument("density: conditioned on a pose of dimension " +
                                 std::to_string(density->pose_dim()) + ", expected pose_dim " +
@@ -655,13 +681,15 @@ void check_model(const Robot* robot, const JointPrior& prior, const Inn<float>& 
 }  // namespace
 
 IkModel::IkModel(std::shared_ptr<const Robot> robot, JointPrior prior, Inn<float> inn,
-                 std::shared_ptr<const LatentDensity> density, ModelProvenance provenance)
+                 std::shared_ptr<const LatentDensity> density, ModelProvenance provenance,
+                 std::shared_ptr<const ConditionalInn<float>> conditional)
     : robot_(std::move(robot)),
       prior_(std::move(prior)),
       inn_(std::move(inn)),
       density_(std::move(density)),
-      provenance_(std::move(provenance)) {
-  check_model(robot_.get(), prior_, inn_, density_.get());
+      provenance_(std::move(provenance)),
+      conditional_(std::move(conditional)) {
+  check_model(robot_.get(), prior_, inn_, density_.get(), conditional_.get());
   if (!is_valid_json(provenance_.recipe_json)) {
     throw std::invalid_argument("provenance: recipe_json is not valid JSON");
   }
@@ -672,7 +700,7 @@ IkModel::IkModel(std::shared_ptr<const Robot> robot, JointPrior prior, Inn<float
 
 IkModel IkModel::with_density(std::shared_ptr<const LatentDensity> density,
                               ModelProvenance provenance) const {
-  return IkModel(robot_, prior_, inn_, std::move(density), std::move(provenance));
+  return IkModel(robot_, prior_, inn_, std::move(density), std::move(provenance), conditional_);
 }
 
 
@@ -721,6 +749,7 @@ std::string encode_model(const IkModel& model) {
   add_vector(&file, "prior.lower", model.prior().lower());
   add_vector(&file, "prior.upper", model.prior().upper());
   add_density(&file, model.density());
+  if (model.conditional()) detail::add_conditional(&file, *model.conditional());
 
   const json inn_json = detail::inn_config_to_json(inn.config());
   auto& meta = file.metadata;

@@ -13,6 +13,7 @@
 #include <string_view>
 
 #include "innik/density/density.hpp"
+#include "innik/nn/conditional_inn.hpp"
 #include "innik/nn/inn.hpp"
 #include "innik/robot/kinematics.hpp"
 #include "innik/robot/prior.hpp"
@@ -49,8 +50,13 @@ class IkModel {
  public:
   // Throws std::invalid_argument naming what is inconsistent: robot or
   // density null, INN, prior and density sizes that do not fit the robot.
+  // conditional: set for a conditional model (issue 16, method
+  // "conditional"): seeds are θ = g⁻¹(z; c(x)), z ~ N(0, τ²I), and inn and
+  // density are then unused placeholders (an identity block and N(0, I))
+  // that the file format requires.
   IkModel(std::shared_ptr<const Robot> robot, JointPrior prior, Inn<float> inn,
-          std::shared_ptr<const LatentDensity> density, ModelProvenance provenance);
+          std::shared_ptr<const LatentDensity> density, ModelProvenance provenance,
+          std::shared_ptr<const ConditionalInn<float>> conditional = nullptr);
   IkModel(const IkModel&) = default;
   IkModel(IkModel&&) = default;
   IkModel& operator=(const IkModel&) = delete;
@@ -67,6 +73,11 @@ class IkModel {
   const LatentDensity& density() const { return *density_; }  // ex-post q(z) (or q(z | x))
   const ModelProvenance& provenance() const { return provenance_; }
   const std::string& method() const { return provenance_.method; }
+  // The conditional network, or null for an ex-post / INN 1 model.
+  const ConditionalInn<float>* conditional() const { return conditional_.get(); }
+  const std::shared_ptr<const ConditionalInn<float>>& shared_conditional() const {
+    return conditional_;
+  }
 
   int dof() const { return inn_.dim(); }
   int pose_dim() const { return robot_->pose_dim(); }
@@ -78,6 +89,7 @@ class IkModel {
   Inn<float> inn_;
   std::shared_ptr<const LatentDensity> density_;
   ModelProvenance provenance_;
+  std::shared_ptr<const ConditionalInn<float>> conditional_;
 };
 
 // Writes the model atomically (temporary file, then rename). Throws
