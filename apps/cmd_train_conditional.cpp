@@ -70,20 +70,20 @@ void run_train_conditional(const TrainArgs& a, std::shared_ptr<const Robot> robo
     if (stopped) std::exit(130);
     throw std::runtime_error("training diverged: " + summary.message);
   }
-  IkModel model;
-  model.robot = robot;
-  model.prior = prior;
+  ModelProvenance provenance;
+  provenance.method = "conditional";
+  provenance.dataset = DatasetRecipe{dataset.at("samples").get<std::int64_t>(),
+                                     dataset.at("validation").get<std::int64_t>(),
+                                     dataset.at("test").get<std::int64_t>(),
+                                     dataset.at("seed").get<std::uint64_t>()};
+  provenance.recipe_json = nlohmann::json{{"train", nlohmann::json::parse(to_json(o))},
+                                          {"conditional", nlohmann::json::parse(to_json(c))}}
+                               .dump();
+  provenance.summary_json = to_json(summary);
   // The format's required ex-post fields: an identity placeholder, unused.
-  model.inn = Inn<float>(InnConfig{robot->dof(), 1, 1, 0, 2.0, 0});
-  model.density = std::make_unique<StandardNormal>(robot->dof() - robot->pose_dim());
-  model.conditional = net;
-  model.method = "conditional";
-  model.recipe_json = nlohmann::json{
-      {"train", nlohmann::json::parse(to_json(o))},
-      {"conditional", nlohmann::json::parse(to_json(c))},
-      {"dataset",
-       dataset}}.dump();
-  model.summary_json = to_json(summary);
+  const IkModel model(robot, prior, Inn<float>(InnConfig{robot->dof(), 1, 1, 0, 2.0, 0}),
+                      std::make_shared<StandardNormal>(robot->dof() - robot->pose_dim()),
+                      std::move(provenance), net);
   save_model(a.out, model);
   if (summary.termination == TrainTermination::kTimeBudget) {
     if (!a.quiet) {
@@ -94,7 +94,7 @@ void run_train_conditional(const TrainArgs& a, std::shared_ptr<const Robot> robo
     std::remove(o.checkpoint_path.c_str());
   }
   if (a.json) {
-    std::cout << nlohmann::json::parse(model.summary_json).dump(2) << "\n";
+    std::cout << nlohmann::json::parse(model.provenance().summary_json).dump(2) << "\n";
   } else if (!a.quiet) {
     std::fprintf(stderr, "%s\nwrote %s\n", summary.brief_report().c_str(), a.out.c_str());
   }

@@ -48,11 +48,11 @@ void print_radius_bands(const std::shared_ptr<const IkModel>& model, const Datas
   const Eigen::Index P = a.poses > 0 ? std::min<Eigen::Index>(a.poses, test.size()) : test.size();
   const RadiusBandReport paper =
       radius_band_errors(solver, test.pose.topRows(P), a.samples_per_pose);
-  const RowMatrixXd uniform = uniform_workspace_targets(*model->robot, a.uniform_targets, a.seed,
+  const RowMatrixXd uniform = uniform_workspace_targets(model->robot(), a.uniform_targets, a.seed,
                                                         &support, a.support_min_count);
   const RadiusBandReport even = radius_band_errors(solver, uniform, a.samples_per_pose);
   if (a.json) {
-    std::cout << nlohmann::json{{"method", model->method},
+    std::cout << nlohmann::json{{"method", model->method()},
                                 {"temperature", a.temperature},
                                 {"samples_per_pose", a.samples_per_pose},
                                 {"paper_protocol", report_json(paper)},
@@ -64,7 +64,7 @@ void print_radius_bands(const std::shared_ptr<const IkModel>& model, const Datas
   std::printf(
       "model        %s, %d DOF, temperature %g, %d unrefined samples per target; uniform "
       "targets where a 64x64 grid cell holds >= %lld training poses\n",
-      model->method.c_str(), model->dof(), a.temperature, a.samples_per_pose,
+      model->method().c_str(), model->dof(), a.temperature, a.samples_per_pose,
       static_cast<long long>(a.support_min_count));
   std::printf("%-22s %8s %8s %17s %17s %17s\n", "targets", "RMSE", "median", "|x|<1 (targets)",
               "1-2", ">2");

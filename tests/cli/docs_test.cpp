@@ -162,7 +162,7 @@ TEST(DocsTest, NumpyReaderRunsTheConditionalNetwork) {
   if (python.empty()) GTEST_SKIP() << "no python3 with numpy";
   const fs::path model_path = kSource / "models" / "planar4-conditional.innik";
   const innik::IkModel model = innik::load_model(model_path.string());
-  ASSERT_TRUE(model.conditional);
+  ASSERT_TRUE(model.conditional() != nullptr);
   const std::string cmd = python + " '" + (kSource / "tests/python/read_model.py").string() +
                           "' '" + model_path.string() + "' 0.3 -0.4 0.5 -0.6";
   FILE* pipe = ::popen(cmd.c_str(), "r");
@@ -173,8 +173,8 @@ TEST(DocsTest, NumpyReaderRunsTheConditionalNetwork) {
   ASSERT_EQ(WEXITSTATUS(::pclose(pipe)), 0) << out;
   const auto lines = parse_lines(out);
   ASSERT_EQ(lines.count("conditional_seed"), 1u) << out;
-  const innik::ConditionalInn<double> net = model.conditional->cast<double>();
-  const Eigen::VectorXd pose = model.robot->forward(Eigen::Vector4d(0.3, -0.4, 0.5, -0.6));
+  const innik::ConditionalInn<double> net = model.conditional()->cast<double>();
+  const Eigen::VectorXd pose = model.robot().forward(Eigen::Vector4d(0.3, -0.4, 0.5, -0.6));
   innik::RowMat<double> cond(1, net.cond_dim()), z = innik::RowMat<double>::Zero(1, net.dim());
   innik::RowMat<double> theta(1, net.dim());
   cond.setZero();

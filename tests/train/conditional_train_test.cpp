@@ -105,14 +105,11 @@ TEST(ConditionalTrain, ResumedRunEqualsUninterruptedRun) {
 }
 
 IkModel conditional_model(const ConditionalInn<float>& net) {
-  IkModel m;
-  m.robot = std::make_shared<PlanarChain>(robot());
-  m.prior = JointPrior::paper(4);
-  m.inn = Inn<float>(InnConfig{4, 1, 1, 0, 2.0, 0});
-  m.density = std::make_unique<StandardNormal>(2);
-  m.conditional = std::make_shared<ConditionalInn<float>>(net);
-  m.method = "conditional";
-  return m;
+  ModelProvenance provenance;
+  provenance.method = "conditional";
+  return IkModel(std::make_shared<PlanarChain>(robot()), JointPrior::paper(4),
+                 Inn<float>(InnConfig{4, 1, 1, 0, 2.0, 0}), std::make_shared<StandardNormal>(2),
+                 provenance, std::make_shared<ConditionalInn<float>>(net));
 }
 
 // The file carries the network exactly, and IkSolver seeds from it: equal
@@ -124,11 +121,11 @@ TEST(ConditionalModel, RoundTripAndSolverSeeds) {
   train_conditional(net, robot(), data(), tiny_options(1), c);
   const auto before = std::make_shared<const IkModel>(conditional_model(net));
   const auto after = std::make_shared<const IkModel>(decode_model(encode_model(*before), "mem"));
-  ASSERT_TRUE(after->conditional);
-  EXPECT_EQ(after->conditional->params(), net.params());
-  EXPECT_EQ(after->conditional->permutations(), net.permutations());
-  EXPECT_EQ(after->conditional->cond_std(), net.cond_std());
-  EXPECT_TRUE(after->conditional->config().softflow);
+  ASSERT_TRUE(after->conditional() != nullptr);
+  EXPECT_EQ(after->conditional()->params(), net.params());
+  EXPECT_EQ(after->conditional()->permutations(), net.permutations());
+  EXPECT_EQ(after->conditional()->cond_std(), net.cond_std());
+  EXPECT_TRUE(after->conditional()->config().softflow);
   const Eigen::Vector2d pose = data().test.pose.row(0).transpose();
   const Solutions a = IkSolver(before).solve(pose, 8), b = IkSolver(after).solve(pose, 8);
   for (int i = 0; i < 8; ++i) {
