@@ -492,7 +492,7 @@ void add_plot_command(CLI::App& app) {
       throw std::invalid_argument("plot solutions: give exactly one of --model and --robot");
     }
     if (s->model.size()) return run_solutions(*s);
-    check_out(s->out);
+    check_out(s->out, {});
     r->pose = s->pose;
     r->k = s->k;
     r->seed = s->seed;

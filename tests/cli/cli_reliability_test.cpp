@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "cli_process.hpp"
 #include "innik/model/model.hpp"
 #include "overflow_models.hpp"
@@ -166,19 +168,40 @@ TEST_F(CliReliability, CompareAndAblateCapK) {
 
 // Case 9: memory is estimated before allocating.
 TEST_F(CliReliability, ImpossibleMemoryIsRefusedNamingTheFigure) {
-  IkModel huge = load_model(good_);
-  huge.recipe_json =
-      R"({"dataset":{"samples":2147483648,"validation":10000,"test":10000,"seed":0}})";
+  const IkModel good = load_model(good_);
+  const auto with_dataset = [&](DatasetRecipe d) {
+    ModelProvenance provenance = good.provenance();
+    provenance.dataset = d;
+    return good.with_density(std::shared_ptr<const LatentDensity>(good.density().clone()),
+                             provenance);
+  };
   const std::string p = path("huge-recipe.innik");
-  save_model(p, huge);
+  save_model(p, with_dataset({2147483648, 10000, 10000, 0}));
   expect_rejected({"eval", "--model", p}, "2147483648 samples needs about", kSixteenGb);
   expect_rejected({"eval", "--model", good_, "--samples-per-pose", "100000"}, "GB of memory",
                   kSixteenGb);
   expect_rejected({"data", "--samples", "2147483648"}, "GB of memory", kSixteenGb);
-  IkModel bad = load_model(good_);
-  bad.recipe_json = R"({"dataset":{"samples":-5,"validation":1,"test":1,"seed":0}})";
-  save_model(p, bad);
+  save_model(p, with_dataset({-5, 1, 1, 0}));
   expect_rejected({"eval", "--model", p}, "recipe");
+}
+
+// Case 4: thread starts that fail (here: 1000 threads' stacks do not fit in
+// a 2 GB address space) leave their work to the threads that did start;
+// the dataset is the one a single thread makes.
+TEST_F(CliReliability, FailedThreadStartsLoseNoWork) {
+  const std::vector<std::string> args = {"data", "--samples", "200000", "--json"};
+  const Outcome one = run_innik(with(args, {"--threads", "1"}));
+  ASSERT_EQ(one.status, 0) << one.output;
+  const Outcome many = run_innik(with(args, {"--threads", "1000"}), 2L << 30);
+  EXPECT_EQ(many.status, 0) << many.output;
+  EXPECT_THAT(many.output, Not(HasSubstr("terminate called")));
+  const auto summary = [](const std::string& text) {
+    nlohmann::json j = nlohmann::json::parse(text);
+    j.erase("seconds");
+    j.erase("threads");
+    return j;
+  };
+  EXPECT_EQ(summary(many.output), summary(one.output));
 }
 
 // Case 10: the default backend converges at exactly full reach.

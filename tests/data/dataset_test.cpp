@@ -164,12 +164,12 @@ TEST_F(DatasetFile, TruncatedFilesRefused) {
     EXPECT_THROW(load_dataset(path_), FileError) << "length " << len;
   }
   write_raw(good.substr(0, good.size() - 100));
-  expect_refused("truncated");
+  expect_refused("beyond the data buffer");
 }
 
 TEST_F(DatasetFile, ForeignAndCorruptFilesRefused) {
   write_raw("");
-  expect_refused("truncated");
+  expect_refused("too short");
   write_raw("PK\x03\x04 this is a zip file, not a dataset");
   expect_refused("header");
   // A model file (or any other safetensors file) is not a cache.

@@ -30,12 +30,13 @@ TEST(Golden, CommittedModelsKeepTheirFigures) {
   for (const auto& [name, want] : golden.at("models").items()) {
     SCOPED_TRACE(name);
     auto model = std::make_shared<IkModel>(load_model(dir + "/models/" + name));
-    const nlohmann::json recipe = nlohmann::json::parse(model->provenance().recipe_json);
+    ASSERT_TRUE(model->provenance().dataset.has_value());
+    const DatasetRecipe& r = *model->provenance().dataset;
     DatasetOptions d;
-    d.samples = recipe["dataset"]["samples"];
-    d.validation = recipe["dataset"]["validation"];
-    d.test = recipe["dataset"]["test"];
-    d.seed = recipe["dataset"]["seed"];
+    d.samples = r.samples;
+    d.validation = r.validation;
+    d.test = r.test;
+    d.seed = r.seed;
     const DataSplits data = generate_dataset(model->robot(), model->prior(), d);
     const RowMatrixXd targets = data.test.pose.topRows(poses);
     SolveOptions raw;
@@ -48,10 +49,12 @@ TEST(Golden, CommittedModelsKeepTheirFigures) {
     ro.samples = golden.at("reference_samples");
     const ReferencePosterior reference(model->shared_robot(), model->prior(), ro);
     const int mmd_poses = golden.at("mmd_poses");
-    std::vector<PosteriorTarget> targets;
-    for (int i = 0; i < mmd_poses; ++i) targets.push_back(reference.target(data.test.pose.row(i).transpose()));
+    std::vector<PosteriorTarget> references;
+    for (int i = 0; i < mmd_poses; ++i) {
+      references.push_back(reference.target(data.test.pose.row(i).transpose()));
+    }
     const std::vector<Solutions> mmd_seeds(seeds.begin(), seeds.begin() + mmd_poses);
-    const double mmd = summarize_solutions(mmd_seeds, &targets).posterior_mmd;
+    const double mmd = summarize_solutions(mmd_seeds, &references).posterior_mmd;
     const double success = success_rate(refined, kSuccessThreshold).solution_rate;
     const double div = mean_diversity(refined).mean_pairwise;
     EXPECT_NEAR(rmse, want.at("rmse_unrefined").get<double>(),

@@ -53,8 +53,8 @@ TEST(BoundedLm, LinearProblemWithActiveBound) {
   double theta[2] = {-3, 4};
   BoundedLmOptions options;
   const BoundedLmResult r = bounded_lm(problem, lower, upper, options, theta);
-  EXPECT_DOUBLE_EQ(theta[0], 0.5) << r.termination;
-  EXPECT_NEAR(theta[1], 1.0, 1e-8) << r.termination;
+  EXPECT_DOUBLE_EQ(theta[0], 0.5) << refine_termination_name(r.termination);
+  EXPECT_NEAR(theta[1], 1.0, 1e-8) << refine_termination_name(r.termination);
   // Unbounded: the unconstrained minimum.
   double free_theta[2] = {-3, 4};
   bounded_lm(problem, nullptr, nullptr, options, free_theta);

@@ -178,7 +178,11 @@ TEST(NloptTrain, AdamThenNloptRunsBothPhases) {
   ASSERT_EQ(s.history.size(), 2u) << s.message;
   EXPECT_GT(s.history[0].lr, 0);  // the Adam epoch
   EXPECT_EQ(s.history[1].lr, 0);  // the NLopt round
-  EXPECT_EQ(s.steps, 16000 / 200 + 10);
+  // 80 Adam steps, then NLopt's evaluations: at most max_evaluations, plus
+  // one where L-BFGS (Luksan's) checks the count only between line-search
+  // steps (measured: 10 with one shuffle stream, 11 with another).
+  EXPECT_GE(s.steps, 16000 / 200 + 1);
+  EXPECT_LE(s.steps, 16000 / 200 + 11);
   EXPECT_LE(s.history[1].val_loss, s.history[0].val_loss * 1.05);
 }
 

@@ -320,9 +320,13 @@ TEST(LearningRate, UnknownScheduleNameThrows) {
 TEST(AdamOptimizer, AnEpochIsOnePassOfMinibatches) {
   RowQuadratic f(3, 1000);
   LrScheduleOptions s;
-  s.kind = LrSchedule::kConstant;
+  // Cosine decay over the 60 epochs below: at a constant 0.05, Adam's
+  // minibatch iterates keep hovering about lr from the minimiser (0.036 and
+  // 0.045 off with one shuffle stream, within 0.03 with another), so where
+  // the run ends would be luck, not convergence.
+  s.kind = LrSchedule::kCosine;
   s.lr = 0.05;
-  AdamOptimizer adam(3, AdamOptions{}, s, 64, 15);
+  AdamOptimizer adam(3, AdamOptions{}, s, 64, 60 * 15);
   EpochControl c;
   const EpochOutcome out = adam.run_epoch(f, c);
   EXPECT_TRUE(out.complete);

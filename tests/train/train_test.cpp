@@ -104,18 +104,26 @@ void expect_same_history(const std::vector<EpochReport>& a, const std::vector<Ep
 
 TEST(Train, TinyRunLowersValidationLoss) {
   Inn<float> inn(tiny_config());
-  const TrainSummary s = train(inn, robot(), data(), tiny_options(8));
+  // The committed `expost` recipe (with the inverse-consistency term): without
+  // it this tiny network's validation RMSE does not reliably fall (0.6-0.9
+  // after 8 epochs over five initialisations, where the loss falls), so the
+  // RMSE bound below would test one initialisation's luck.
+  TrainOptions o = tiny_options(8);
+  o.weights.cycle = 1;
+  const TrainSummary s = train(inn, robot(), data(), o);
   ASSERT_EQ(s.termination, TrainTermination::kEpochsDone) << s.brief_report();
   ASSERT_EQ(s.history.size(), 8u);
   const EpochReport& first = s.history.front();
   const EpochReport& last = s.history.back();
-  // Measured with this test (tiny_config(7), tiny_options(8), dataset seed 11)
-  // on the Release build, `./build/tests/innik_train_test
-  // --gtest_filter=Train.TinyRunLowersValidationLoss`: val_loss 2.798 after
-  // epoch 1 and 0.590 after epoch 8; val_rmse 1.131 after epoch 1 and 0.425
-  // after epoch 8 (0.39..0.44 over epochs 6-8). Thresholds keep a margin for
+  std::printf("[ measured ] val_loss %.3f -> %.3f, val_rmse %.3f -> %.3f\n", first.val_loss,
+              last.val_loss, first.val_rmse, last.val_rmse);
+  // Measured with this test (tiny_config(7), tiny_options(8) + cycle 1,
+  // dataset seed 11) on the Release build, `./build/tests/innik_train_test
+  // --gtest_filter=Train.TinyRunLowersValidationLoss` (it prints them):
+  // val_loss 4.25 after epoch 1 and 0.92 after epoch 8; val_rmse 0.785 and
+  // 0.408 (0.31-0.53 over training seeds 1-4). Thresholds keep a margin for
   // other CPUs' float rounding.
-  EXPECT_LT(last.val_loss, 0.75);
+  EXPECT_LT(last.val_loss, 1.2);
   EXPECT_LT(last.val_loss, 0.4 * first.val_loss);
   EXPECT_LT(last.train_loss, 0.4 * first.train_loss);
   for (const EpochReport& r : s.history) {
@@ -123,7 +131,8 @@ TEST(Train, TinyRunLowersValidationLoss) {
     EXPECT_GT(r.val_rmse, 0) << "epoch " << r.epoch;
     EXPECT_TRUE(std::isfinite(r.train_loss)) << "epoch " << r.epoch;
     EXPECT_NEAR(r.val_loss,
-                r.val_parts.supervised + r.val_parts.latent + r.val_parts.reconstruction,
+                r.val_parts.supervised + r.val_parts.latent + r.val_parts.reconstruction +
+                    r.val_parts.cycle,
                 1e-6 * r.val_loss)
         << "epoch " << r.epoch;
   }

@@ -59,7 +59,7 @@ RadiusBandReport radius_band_errors(const IkSolver& solver, const RowMatrixXd& p
   o.refine_seeds = false;
   const IkSolver seeds_only(std::shared_ptr<const IkModel>(&solver.model(), [](const IkModel*) {}),
                             o);
-  const Robot& robot = *solver.model().robot;
+  const Robot& robot = solver.model().robot();
   const Eigen::Index P = poses.rows();
   const int n = robot.dof(), m = robot.pose_dim();
   RowMatrixXd thetas(P * k, n), targets(P * k, m);
