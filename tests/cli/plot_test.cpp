@@ -235,8 +235,10 @@ TEST_F(PlotTest, TrainingPerEpochHasAPointPerHistoryEntry) {
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string svg = read_file(out);
   EXPECT_TRUE(well_formed_svg(svg));
-  // 5 epochs: a validation loss and a validation RMSE point for each.
-  EXPECT_EQ(count(svg, "class=\"point\""), 10);
+  // 5 epochs: a validation loss and a validation RMSE point for each, and
+  // the validation loss before the first step (epoch 0, in the summary of
+  // models trained since it was recorded; the committed ones are).
+  EXPECT_EQ(count(svg, "class=\"point\""), 11);
   EXPECT_EQ(count(svg, "class=\"curve\""), 3);
   EXPECT_NE(svg.find(">epoch</text>"), std::string::npos);
   EXPECT_NE(svg.find(">planar4-expost</text>"), std::string::npos);  // default label
