@@ -45,6 +45,7 @@ add_library(innik
   src/train/bidirectional.cpp
   src/train/conditional_loss.cpp
   src/train/conditional_train.cpp
+  src/train/epoch_report_json.cpp
   src/train/expost.cpp
   src/train/losses.cpp
   src/train/nlopt_optimizer.cpp

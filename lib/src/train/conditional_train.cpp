@@ -8,9 +8,10 @@
 
 #include "core/safetensors.hpp"
 #include "innik/core/file_error.hpp"
-#include "innik/eval/metrics.hpp"
 #include "innik/nn/conditional_sampling.hpp"
+#include "innik/robot/ik_error.hpp"
 #include "innik/train/conditional_loss.hpp"
+#include "train/epoch_report_json.hpp"
 
 namespace innik {
 namespace {
@@ -161,39 +162,6 @@ void read_checkpoint(const std::string& path, ConditionalInn<float>& net, Optimi
   }
 }
 
-nlohmann::json report_json(const EpochReport& r) {
-  return {{"epoch", r.epoch},
-          {"step", r.step},
-          {"train_loss", r.train_loss},
-          {"val_loss", r.val_loss},
-          {"val_rmse", r.val_rmse},
-          {"val_supervised", 0.0},
-          {"val_latent", r.val_parts.latent},
-          {"val_reconstruction", 0.0},
-          {"val_log_det", r.val_parts.log_det},
-          {"lr", r.lr},
-          {"seconds", r.seconds},
-          {"samples_per_second", r.samples_per_second},
-          {"partial", r.partial}};
-}
-
-EpochReport report_from_json(const nlohmann::json& j) {
-  EpochReport r;
-  r.epoch = j.at("epoch");
-  r.step = j.at("step");
-  r.train_loss = j.at("train_loss");
-  r.val_loss = j.at("val_loss");
-  r.val_rmse = j.at("val_rmse");
-  r.val_parts.latent = j.at("val_latent");
-  r.val_parts.log_det = j.at("val_log_det");
-  r.val_parts.total = r.val_loss;
-  r.lr = j.at("lr");
-  r.seconds = j.at("seconds");
-  r.samples_per_second = j.at("samples_per_second");
-  r.partial = j.value("partial", false);
-  return r;
-}
-
 }  // namespace
 
 bool ConditionalTrainOptions::is_valid(std::string* why) const {
@@ -306,7 +274,7 @@ TrainSummary train_conditional(ConditionalInn<float>& net, const Robot& robot,
     summary.termination = t;
     summary.message = message;
     std::vector<EpochReport> earlier;
-    for (const auto& j : p.history) earlier.push_back(report_from_json(j));
+    for (const auto& j : p.history) earlier.push_back(detail::report_from_json(j));
     summary.history.insert(summary.history.begin(), earlier.begin(), earlier.end());
     summary.seconds = p.seconds_before + since(t0);
     summary.samples_seen = p.samples;
@@ -352,7 +320,7 @@ TrainSummary train_conditional(ConditionalInn<float>& net, const Robot& robot,
       net.params() = last_good;
       return finish(TrainTermination::kNonFinite, "validation NLL became non-finite");
     }
-    p.history.push_back(report_json(r));
+    p.history.push_back(detail::report_json(r));
     ++p.epoch;
     last_good = net.params();
     if (o.on_epoch && !o.on_epoch(r)) {

@@ -10,13 +10,14 @@
 #include <stdexcept>
 
 #include "core/safetensors.hpp"
-#include "nn/inn_config_json.hpp"
 #include "innik/core/file_error.hpp"
 #include "innik/core/random_streams.hpp"
 #include "innik/core/thread_pool.hpp"
 #include "innik/density/density.hpp"
 #include "innik/nn/inn_batch.hpp"
 #include "innik/robot/ik_error.hpp"
+#include "nn/inn_config_json.hpp"
+#include "train/epoch_report_json.hpp"
 
 namespace innik {
 namespace {
@@ -36,44 +37,6 @@ class EigenThreads {
  private:
   int saved_;
 };
-
-nlohmann::json report_json(const EpochReport& r) {
-  return {{"epoch", r.epoch},
-          {"step", r.step},
-          {"train_loss", r.train_loss},
-          {"val_loss", r.val_loss},
-          {"val_rmse", r.val_rmse},
-          {"val_supervised", r.val_parts.supervised},
-          {"val_latent", r.val_parts.latent},
-          {"val_reconstruction", r.val_parts.reconstruction},
-          {"val_log_det", r.val_parts.log_det},
-          {"val_cycle", r.val_parts.cycle},
-          {"val_backward", r.val_parts.backward},
-          {"lr", r.lr},
-          {"seconds", r.seconds},
-          {"samples_per_second", r.samples_per_second},
-          {"partial", r.partial}};
-}
-
-EpochReport report_from_json(const nlohmann::json& j) {
-  EpochReport r;
-  r.epoch = j.at("epoch");
-  r.step = j.at("step");
-  r.train_loss = j.at("train_loss");
-  r.val_loss = j.at("val_loss");
-  r.val_rmse = j.at("val_rmse");
-  r.val_parts.supervised = j.at("val_supervised");
-  r.val_parts.latent = j.at("val_latent");
-  r.val_parts.reconstruction = j.at("val_reconstruction");
-  r.val_parts.log_det = j.at("val_log_det");
-  r.val_parts.cycle = j.value("val_cycle", 0.0);
-  r.val_parts.backward = j.value("val_backward", 0.0);
-  r.lr = j.at("lr");
-  r.seconds = j.at("seconds");
-  r.samples_per_second = j.at("samples_per_second");
-  r.partial = j.value("partial", false);
-  return r;
-}
 
 // Where a run stands between epochs; the optimisers keep their own position
 // within an epoch (OptimizerState).
@@ -120,7 +83,7 @@ void write_checkpoint(const std::string& path, const Inn<float>& inn,
   f.metadata["context"] = context;
   f.metadata["phases"] = phase_names(phases);
   nlohmann::json hist = nlohmann::json::array();
-  for (const auto& r : p.history) hist.push_back(report_json(r));
+  for (const auto& r : p.history) hist.push_back(detail::report_json(r));
   f.metadata["format"] = "innik-checkpoint";
   f.metadata["format_version"] = "2";
   f.metadata["epoch"] = std::to_string(p.epoch);
@@ -159,7 +122,7 @@ void read_checkpoint(const std::string& path, Inn<float>& inn,
     q.samples_seen = std::stoll(meta("samples_seen"));
     q.seconds_before = nlohmann::json::parse(meta("seconds")).get<double>();
     for (const auto& r : nlohmann::json::parse(meta("history"))) {
-      q.history.push_back(report_from_json(r));
+      q.history.push_back(detail::report_from_json(r));
     }
     if (q.epoch < 0 || q.step < 0 || q.samples_seen < 0 ||
         static_cast<std::size_t>(q.epoch) != q.history.size()) {
@@ -676,7 +639,7 @@ std::string to_json(const TrainOptions& o) {
 
 std::string to_json(const TrainSummary& s) {
   nlohmann::json hist = nlohmann::json::array();
-  for (const auto& r : s.history) hist.push_back(report_json(r));
+  for (const auto& r : s.history) hist.push_back(detail::report_json(r));
   nlohmann::json j = {{"history", hist},
                       {"termination", train_termination_name(s.termination)},
                       {"message", s.message},
