@@ -19,7 +19,7 @@ void run_train_conditional(const TrainArgs& a, std::shared_ptr<const Robot> robo
   config.dof = robot->dof();
   config.dim = conditional_width(config.dof);
   config.softflow = a.softflow > 0;
-  config.cond_dim = conditional_feature_dim(*robot) + (config.softflow ? 1 : 0);
+  config.cond_dim = robot->pose_feature_dim() + (config.softflow ? 1 : 0);
   config.blocks = a.blocks;
   config.hidden = a.hidden;
   config.hidden_layers = a.hidden_layers;

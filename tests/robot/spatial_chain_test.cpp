@@ -203,6 +203,36 @@ TEST(SpatialChain, PoseErrorIsPositionAndRotationVector) {
   for (int r = 0; r < 6; ++r) EXPECT_NEAR(e2[r], e[r], 1e-15);
 }
 
+TEST(SpatialChain, PoseFeaturesArePositionAndTwoRotationColumnsWithoutTheSignJump) {
+  const auto chain = load_urdf(robot_path("panda"));
+  ASSERT_EQ(chain->pose_feature_dim(), 9);
+  std::mt19937_64 gen(5);
+  std::uniform_real_distribution<double> u(-1.5, 1.5);
+  for (int trial = 0; trial < 100; ++trial) {
+    Eigen::VectorXd theta(7);
+    for (int j = 0; j < 7; ++j) theta[j] = u(gen);
+    const Eigen::Isometry3d T = chain->tip_pose(theta);
+    const Eigen::VectorXd pose = chain->forward(theta);
+    double f[9];
+    chain->pose_features(pose.data(), f);
+    for (int r = 0; r < 3; ++r) {
+      EXPECT_NEAR(f[r], T.translation()[r], 1e-15);
+      EXPECT_NEAR(f[3 + r], T.linear()(r, 0), 1e-14);
+      EXPECT_NEAR(f[6 + r], T.linear()(r, 1), 1e-14);
+    }
+    // q and −q are one rotation: the features agree, the pose vectors do not.
+    Eigen::VectorXd flipped = pose;
+    flipped.tail(4) *= -1.0;
+    double g[9];
+    chain->pose_features(flipped.data(), g);
+    for (int i = 0; i < 9; ++i) EXPECT_NEAR(g[i], f[i], 1e-15);
+  }
+  UrdfOptions position_only;
+  position_only.task = PoseTask::kPosition;
+  const auto position_chain = load_urdf(robot_path("panda"), position_only);
+  EXPECT_EQ(position_chain->pose_feature_dim(), 3);
+}
+
 TEST(SpatialChain, So3LogInvertsExpAndJrInverseIsSmoothAtTheSeriesSwitch) {
   std::mt19937_64 rng(5);
   std::normal_distribution<double> g;

@@ -663,7 +663,7 @@ void check_model(const Robot* robot, const JointPrior& prior, const Inn<float>& 
                                 std::to_string(m) + " = " + std::to_string(n - m));
   }
   if (conditional) {
-    const int features = conditional_feature_dim(*robot) + (conditional->config().softflow ? 1 : 0);
+    const int features = robot->pose_feature_dim() + (conditional->config().softflow ? 1 : 0);
     if (conditional->dof() != n || conditional->cond_dim() != features) {
       throw std::invalid_argument("conditional: dof " + std::to_string(conditional->dof()) +
                                   " and cond_dim " + std::to_string(conditional->cond_dim()) +

@@ -7,15 +7,9 @@
 
 namespace innik {
 
-int conditional_feature_dim(const Robot& robot) { return robot.pose_dim(); }
-
-void conditional_features(const Robot& robot, const double* pose, double* features) {
-  for (int i = 0; i < robot.pose_dim(); ++i) features[i] = pose[i];
-}
-
 void fill_conditions(const ConditionalInn<float>& net, const Robot& robot, const double* poses,
                      Eigen::Index rows, float noise_level, RowMat<float>& cond) {
-  const int m = robot.pose_dim(), f = conditional_feature_dim(robot);
+  const int m = robot.pose_dim(), f = robot.pose_feature_dim();
   const int c = net.cond_dim();
   if (f + (net.config().softflow ? 1 : 0) != c) {
     throw std::invalid_argument("net: conditioned on " + std::to_string(c) +
@@ -29,7 +23,7 @@ void fill_conditions(const ConditionalInn<float>& net, const Robot& robot, const
   const Eigen::VectorXd& mean = net.cond_mean();
   const Eigen::VectorXd& std = net.cond_std();
   for (Eigen::Index r = 0; r < rows; ++r) {
-    conditional_features(robot, poses + r * m, feat);
+    robot.pose_features(poses + r * m, feat);
     for (int i = 0; i < f; ++i) cond(r, i) = static_cast<float>((feat[i] - mean[i]) / std[i]);
     if (net.config().softflow) cond(r, f) = noise_level;
   }

@@ -50,6 +50,10 @@ void Robot::pose_error(const double* theta, const double* target, double* e,
   for (int i = 0; i < pose_dim(); ++i) e[i] -= target[i];
 }
 
+void Robot::pose_features(const double* pose, double* features) const {
+  for (int i = 0; i < pose_dim(); ++i) features[i] = pose[i];
+}
+
 Eigen::VectorXd Robot::lower_limits() const {
   return Eigen::VectorXd::Constant(dof(), -std::numeric_limits<double>::infinity());
 }

@@ -173,6 +173,17 @@ void SpatialChain::evaluate(const double* theta, double* pose, double* J) const 
   }
 }
 
+void SpatialChain::pose_features(const double* pose, double* features) const {
+  for (int r = 0; r < 3; ++r) features[r] = pose[r];
+  if (task_ == PoseTask::kPosition) return;
+  const Eigen::Matrix3d R =
+      Eigen::Quaterniond(pose[3], pose[4], pose[5], pose[6]).normalized().toRotationMatrix();
+  for (int r = 0; r < 3; ++r) {
+    features[3 + r] = R(r, 0);
+    features[6 + r] = R(r, 1);
+  }
+}
+
 void SpatialChain::pose_error(const double* theta, const double* target, double* e,
                               double* J) const {
   const int n = dof();

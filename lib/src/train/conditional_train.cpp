@@ -187,11 +187,11 @@ std::string to_json(const ConditionalTrainOptions& o) {
 
 void fit_condition_normalization(ConditionalInn<float>& net, const Robot& robot,
                                  const Dataset& train) {
-  const int f = conditional_feature_dim(robot);
+  const int f = robot.pose_feature_dim();
   if (train.size() < 2) throw std::invalid_argument("train: needs at least 2 rows");
   RowMatrixXd feats(train.size(), f);
   for (Eigen::Index i = 0; i < train.size(); ++i) {
-    conditional_features(robot, train.pose.row(i).data(), feats.row(i).data());
+    robot.pose_features(train.pose.row(i).data(), feats.row(i).data());
   }
   const ColumnStats s = column_stats(feats);
   Eigen::VectorXd mean = Eigen::VectorXd::Zero(net.cond_dim());

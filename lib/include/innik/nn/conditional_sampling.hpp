@@ -1,8 +1,8 @@
 // Sampling the conditional INN: θ = g⁻¹(z; c(x)), z ~ N(0, τ²I).
 //
-// c(x) is the normalised feature vector of the target pose x. For planar
-// arms the features are the pose itself; a spatial robot changes only
-// conditional_features (position and two rotation columns, as IKFlow).
+// c(x) is the normalised feature vector of the target pose x
+// (Robot::pose_features: the pose itself for planar arms; position and two
+// rotation columns for a spatial chain, as IKFlow).
 #pragma once
 
 #include "innik/core/random.hpp"
@@ -10,11 +10,6 @@
 #include "innik/robot/kinematics.hpp"
 
 namespace innik {
-
-// Raw (unnormalised) pose features: how many, and their values for one pose
-// (pose_dim values in, conditional_feature_dim values out).
-int conditional_feature_dim(const Robot& robot);
-void conditional_features(const Robot& robot, const double* pose, double* features);
 
 // Writes the normalised condition rows of `rows` poses into cond (rows ×
 // cond_dim): features, normalised with the network's statistics, then the

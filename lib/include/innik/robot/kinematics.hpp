@@ -57,6 +57,15 @@ class Robot {
   // Pointers must not alias. Never allocates; thread-safe.
   virtual void pose_error(const double* theta, const double* target, double* e,
                           double* J_e_theta) const;
+  // A continuous description of a pose for learning and nearest-neighbour
+  // lookup: pose_feature_dim() values from pose (pose_dim values). Default:
+  // the pose itself. SpatialChain, full pose: position and the first two
+  // columns of R (9 values), which, unlike the quaternion kept at qw >= 0,
+  // do not jump where qw crosses 0 (the 6-D rotation representation of
+  // Zhou et al. 2019, which IKFlow conditions on). Never allocates.
+  virtual int pose_feature_dim() const { return pose_dim(); }
+  virtual void pose_features(const double* pose, double* features) const;
+
   // Joint limits (dof values each, rad or m; ±infinity where unbounded).
   // Default: unbounded.
   virtual Eigen::VectorXd lower_limits() const;

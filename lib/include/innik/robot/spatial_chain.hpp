@@ -66,6 +66,8 @@ class SpatialChain final : public Robot {
   int dof() const override { return static_cast<int>(joints_.size()); }
   int pose_dim() const override { return task_ == PoseTask::kFull ? 7 : 3; }
   int error_dim() const override { return task_ == PoseTask::kFull ? 6 : 3; }
+  int pose_feature_dim() const override { return task_ == PoseTask::kFull ? 9 : 3; }
+  void pose_features(const double* pose, double* features) const override;
   // source with the task: "urdf[<hash>,<base>,<tip>]:full" or ":position".
   std::string id() const override;
   void evaluate(const double* theta, double* pose, double* J_pose_theta) const override;
