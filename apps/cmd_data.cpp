@@ -10,6 +10,7 @@
 #include "innik/data/dataset.hpp"
 #include "innik/robot/urdf.hpp"
 #include "memory.hpp"
+#include "robot_option.hpp"
 
 namespace innik::cli {
 namespace {
@@ -33,34 +34,6 @@ nlohmann::json stats_json(const ColumnStats& s) {
   return {{"mean", vec(s.mean)}, {"std", vec(s.std)}, {"min", vec(s.min)}, {"max", vec(s.max)}};
 }
 
-std::shared_ptr<const Robot> data_robot(const DataArgs& args) {
-  if (args.robot.empty()) {
-    if (!args.base.empty() || !args.tip.empty() || args.position_only) {
-      throw std::invalid_argument("--base, --tip and --position-only need --robot FILE");
-    }
-    return std::make_shared<PlanarChain>(paper_arm(args.dof));
-  }
-  UrdfOptions options;
-  options.base = args.base;
-  options.tip = args.tip;
-  options.task = args.position_only ? PoseTask::kPosition : PoseTask::kFull;
-  return load_urdf(args.robot, options);
-}
-
-// Planar arms: the paper's N(0, 0.5²). URDF chains: uniform within the
-// limits, or the paper's Gaussian truncated to them.
-JointPrior data_prior(const DataArgs& args, const Robot& robot) {
-  const bool spatial = !args.robot.empty();
-  const std::string kind = args.prior.empty() ? (spatial ? "uniform" : "gaussian") : args.prior;
-  if (kind == "uniform") {
-    if (!spatial) throw std::invalid_argument("--prior uniform: needs --robot (a URDF chain)");
-    return JointPrior::uniform(robot.lower_limits(), robot.upper_limits());
-  }
-  const int n = robot.dof();
-  return JointPrior(Eigen::VectorXd::Zero(n), Eigen::VectorXd::Constant(n, 0.5),
-                    robot.lower_limits(), robot.upper_limits());
-}
-
 std::vector<std::string> pose_names(const Robot& robot) {
   if (robot.pose_dim() == 2) return {"x", "y"};
   if (robot.pose_dim() == 3) return {"x", "y", "z"};
@@ -69,12 +42,13 @@ std::vector<std::string> pose_names(const Robot& robot) {
 
 void run_data(const DataArgs& args) {
   if (!args.out.empty()) check_output_path("--out", args.out);
-  const std::shared_ptr<const Robot> robot = data_robot(args);
+  const std::shared_ptr<const Robot> robot =
+      load_robot_or_paper_arm({args.robot, args.base, args.tip, args.position_only}, args.dof);
   const Robot& arm = *robot;
   const int dof = arm.dof();
   check_memory("--samples " + std::to_string(args.samples),
                dataset_bytes(args.samples, dof, arm.pose_dim()));
-  const JointPrior prior = data_prior(args, arm);
+  const JointPrior prior = robot_prior(args.prior, arm, !args.robot.empty());
   DatasetOptions options;
   options.samples = args.samples;
   options.seed = args.seed;

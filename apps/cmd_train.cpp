@@ -89,8 +89,18 @@ void check_train_paths(const TrainArgs& a, const std::string& checkpoint) {
 
 void run_train(const TrainArgs& a) {
   if (a.out.empty()) throw std::invalid_argument("--out: a model file name is required");
-  auto robot = std::make_shared<PlanarChain>(paper_arm(a.dof));
-  const JointPrior prior = JointPrior::paper(a.dof);
+  const bool spatial = !a.robot.urdf.empty();
+  const std::shared_ptr<const Robot> robot = load_robot_or_paper_arm(a.robot, a.dof);
+  const JointPrior prior = robot_prior(a.prior, *robot, spatial);
+  if (spatial && a.method != "conditional" && robot->dof() - robot->pose_dim() < 1) {
+    // The ex-post INN maps θ to [pose, z] in one width: a full 6-D pose
+    // (7 numbers) leaves a 7-joint arm no latent dimension.
+    throw std::invalid_argument("--method " + a.method + ": " + robot->id() + " has " +
+                                std::to_string(robot->dof()) + " joints and a " +
+                                std::to_string(robot->pose_dim()) +
+                                "-number pose, no room for latents; use --position-only or "
+                                "--method conditional");
+  }
 
   TrainOptions o;
   if (a.method == "conditional") {
@@ -123,7 +133,7 @@ void run_train(const TrainArgs& a) {
   o.checkpoint_path = a.checkpoint.empty() ? a.out + ".ckpt" : a.checkpoint;
   check_train_paths(a, o.checkpoint_path);
   check_memory("--samples " + std::to_string(a.samples),
-               dataset_bytes(a.samples, a.dof, robot->pose_dim()));
+               dataset_bytes(a.samples, robot->dof(), robot->pose_dim()));
   o.checkpoint_minutes = a.checkpoint_minutes;
   o.resume_from = a.resume;
   set_optimizer(a.optimizer, o);
@@ -140,7 +150,7 @@ void run_train(const TrainArgs& a) {
   const ExPostDensitySpec density_spec = density_spec_from_cli(density_name, a.seed);
 
   InnConfig config;
-  config.dim = a.dof;
+  config.dim = robot->dof();
   config.blocks = a.blocks;
   config.hidden = a.hidden;
   config.hidden_layers = a.hidden_layers;
@@ -221,11 +231,13 @@ void run_train(const TrainArgs& a) {
   provenance.method = a.method;
   provenance.dataset = DatasetRecipe{data_options.samples, data_options.validation,
                                      data_options.test, data_options.seed};
-  provenance.recipe_json = nlohmann::json{
-      {"train", nlohmann::json::parse(to_json(o))},
-      {"density", density_spec_name(density_spec)},
-      {"density_fit", density_fit_json(density_spec, fit)},
-  }.dump();
+  provenance.recipe_json =
+      nlohmann::json{
+          {"train", nlohmann::json::parse(to_json(o))},
+          {"density", density_spec_name(density_spec)},
+          {"density_fit", density_fit_json(density_spec, fit)},
+      }
+          .dump();
   provenance.summary_json = to_json(summary);
   const IkModel model(robot, prior, inn, std::move(density), std::move(provenance));
   save_model(a.out, model);
@@ -248,7 +260,13 @@ void run_train(const TrainArgs& a) {
 void add_train_command(CLI::App& app) {
   auto a = std::make_shared<TrainArgs>();
   CLI::App* cmd = app.add_subcommand("train", "Train an INN and fit its ex-post latent density");
-  cmd->add_option("--dof", a->dof, "Joints of the paper's planar arm")->check(CLI::Range(2, 64));
+  auto* dof = cmd->add_option("--dof", a->dof, "Joints of the paper's planar arm")
+                  ->check(CLI::Range(2, 64));
+  add_robot_options(cmd, &a->robot, false);
+  dof->excludes(cmd->get_option("--robot"));
+  cmd->add_option("--prior", a->prior,
+                  "Joint prior: uniform (within the limits; default with --robot) or gaussian "
+                  "(the paper's N(0, 0.5^2), default for planar arms)");
   cmd->add_option("--method", a->method,
                   "expost (L_s + L_r + reconstruction + inverse consistency, the variant "
                   "that works), expost-literal (the paper's INN 2: L_s + L_r) or "

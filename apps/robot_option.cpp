@@ -21,4 +21,27 @@ std::shared_ptr<const SpatialChain> load_robot(const RobotArgs& args) {
   return load_urdf(args.urdf, o);
 }
 
+std::shared_ptr<const Robot> load_robot_or_paper_arm(const RobotArgs& args, int dof) {
+  if (!args.urdf.empty()) return load_robot(args);
+  if (!args.base.empty() || !args.tip.empty() || args.position_only) {
+    throw std::invalid_argument("--base, --tip and --position-only need --robot FILE");
+  }
+  return std::make_shared<PlanarChain>(paper_arm(dof));
+}
+
+JointPrior robot_prior(const std::string& kind, const Robot& robot, bool spatial) {
+  const std::string chosen = kind.empty() ? (spatial ? "uniform" : "gaussian") : kind;
+  if (chosen == "uniform") {
+    if (!spatial) throw std::invalid_argument("--prior uniform: needs --robot (a URDF chain)");
+    return JointPrior::uniform(robot.lower_limits(), robot.upper_limits());
+  }
+  if (chosen != "gaussian") {
+    throw std::invalid_argument("--prior: unknown '" + chosen + "' (expected uniform or gaussian)");
+  }
+  const int n = robot.dof();
+  if (!spatial) return JointPrior::paper(n);
+  return JointPrior(Eigen::VectorXd::Zero(n), Eigen::VectorXd::Constant(n, 0.5),
+                    robot.lower_limits(), robot.upper_limits());
+}
+
 }  // namespace innik::cli

@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "innik/robot/prior.hpp"
 #include "innik/robot/spatial_chain.hpp"
 
 namespace innik::cli {
@@ -20,5 +21,15 @@ struct RobotArgs {
 void add_robot_options(CLI::App* cmd, RobotArgs* args, bool required);
 // Loads the chain; throws std::invalid_argument naming the file.
 std::shared_ptr<const SpatialChain> load_robot(const RobotArgs& args);
+
+// The robot of the commands that also serve the paper's arms (data, train):
+// the URDF chain when --robot is given, else the planar arm of `dof` joints.
+// --base, --tip and --position-only without --robot are refused.
+std::shared_ptr<const Robot> load_robot_or_paper_arm(const RobotArgs& args, int dof);
+
+// --prior uniform|gaussian; empty: the robot's default. Planar arms: the
+// paper's N(0, 0.5²). URDF chains: uniform within the limits (IKFlow's and
+// TRAC-IK's convention), or the paper's Gaussian truncated to them.
+JointPrior robot_prior(const std::string& kind, const Robot& robot, bool spatial);
 
 }  // namespace innik::cli

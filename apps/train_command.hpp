@@ -4,11 +4,15 @@
 #include <cstdint>
 #include <string>
 
+#include "robot_option.hpp"
+
 namespace innik::cli {
 
 // Every option of innik train (see its --help).
 struct TrainArgs {
-  int dof = 4;
+  int dof = 4;        // the paper's planar arm, unless robot.urdf is given
+  RobotArgs robot;    // --robot FILE (a URDF chain), --base, --tip, --position-only
+  std::string prior;  // uniform or gaussian; empty: the robot's default
   std::string method = "expost";
   int hidden = 512, blocks = 6, hidden_layers = 2;
   double clamp = 2.0;
