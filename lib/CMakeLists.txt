@@ -16,6 +16,9 @@ add_library(innik
   src/eval/solution_metrics.cpp
   src/model/float_range.cpp
   src/model/model.cpp
+  src/model/model_decode.cpp
+  src/model/model_encode.cpp
+  src/model/model_format.cpp
   src/nn/gemm.cpp
   src/model/conditional_model.cpp
   src/nn/conditional_inn.cpp

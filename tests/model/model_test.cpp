@@ -1,15 +1,16 @@
+// The model file's round trips and layout, and IkModel's own checks. Bad
+// files: model_bad_file_test.cpp.
 #include "innik/model/model.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "expect_invalid.hpp"
+#include "model_fixtures.hpp"
 
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <cstring>
-#include <exception>
 #include <fstream>
 #include <limits>
 #include <memory>
@@ -30,207 +31,17 @@ namespace {
 
 using detail::DType;
 using detail::TensorFile;
+using innik::testing::expect_file_error;
+using innik::testing::expect_invalid;
+using innik::testing::expect_same_model;
+using innik::testing::kInf;
+using innik::testing::kPath;
+using innik::testing::make_model;
+using innik::testing::round_trip;
+using innik::testing::same_bits;
+using innik::testing::temp_path;
+using innik::testing::with_inn;
 using ::testing::HasSubstr;
-
-constexpr const char* kPath = "models/arm4.innik";
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// A model whose every part differs from its defaults: random weights (the
-// INN is no identity), a prior with and without limits, and a density with
-// a non-diagonal covariance fitted to the INN's own latent codes.
-IkModel make_model(int dof, DensityKind kind, bool limits = false, std::uint64_t seed = 1) {
-  auto robot = std::make_shared<PlanarChain>(paper_arm(dof));
-  JointPrior prior = JointPrior::paper(dof);
-  if (limits) {
-    Eigen::VectorXd lower = Eigen::VectorXd::Constant(dof, -1.5);
-    Eigen::VectorXd upper = Eigen::VectorXd::Constant(dof, 2.0);
-    lower[0] = -kInf;  // one-sided and absent limits must survive too
-    upper[1] = kInf;
-    lower[dof - 1] = -kInf;
-    upper[dof - 1] = kInf;
-    prior = JointPrior(Eigen::VectorXd::Constant(dof, 0.1), Eigen::VectorXd::Constant(dof, 0.7),
-                       lower, upper);
-  }
-  InnConfig config;
-  config.dim = dof;
-  config.blocks = 3;
-  config.hidden = 16;
-  config.clamp = 1.7;
-  config.seed = seed;
-  Inn<float> inn(config);
-  Rng rng(seed + 1000);
-  for (float& p : inn.params()) {
-    p = static_cast<float>(0.3 * rng.normal());
-    if (p == 0.0f) p = 0.125f;
-  }
-
-  const int m = robot->pose_dim(), d = dof - m;
-  std::shared_ptr<const LatentDensity> density;
-  switch (kind) {
-    case DensityKind::kStandardNormal:
-      density = std::make_unique<StandardNormal>(d);
-      break;
-    case DensityKind::kGaussian:
-    case DensityKind::kConditionalGaussian:
-    case DensityKind::kGaussianMixture:
-    case DensityKind::kConditionalGaussianMixture: {
-      RowMatrixXd theta(64, dof);
-      for (int i = 0; i < theta.rows(); ++i) prior.sample(rng, theta.row(i).data());
-      RowMat<float> out(theta.rows(), dof);
-      Inn<float>::Workspace ws;
-      inn.forward(theta.cast<float>(), out, ws);
-      const RowMatrixXd z = out.rightCols(d).cast<double>();
-      if (kind == DensityKind::kGaussian) {
-        density = std::make_unique<Gaussian>(Gaussian::fit(z));
-      } else if (kind == DensityKind::kGaussianMixture) {
-        density = std::make_unique<GaussianMixture>(GaussianMixture::fit(z, 3));
-      } else if (kind == DensityKind::kConditionalGaussianMixture) {
-        density = std::make_unique<ConditionalGaussianMixture>(
-            ConditionalGaussianMixture::fit(robot->forward_batch(theta), z, 2));
-      } else {
-        density = std::make_unique<ConditionalGaussian>(
-            ConditionalGaussian::fit(robot->forward_batch(theta), z));
-      }
-      break;
-    }
-  }
-  ModelProvenance provenance;
-  provenance.method = "expost";
-  provenance.dataset = DatasetRecipe{1000, 100, 100, 3};
-  provenance.recipe_json = R"({"epochs": 3, "lr": 0.001})";
-  provenance.summary_json = R"({"history": [{"epoch": 1, "loss": 0.5}]})";
-  return IkModel(robot, prior, inn, density, provenance);
-}
-
-// The same model with another network (same dof) and, optionally, method.
-IkModel with_inn(const IkModel& model, Inn<float> inn, const std::string& method = "") {
-  ModelProvenance provenance = model.provenance();
-  if (!method.empty()) provenance.method = method;
-  return IkModel(model.shared_robot(), model.prior(), std::move(inn),
-                 std::shared_ptr<const LatentDensity>(model.density().clone()), provenance);
-}
-
-// Bit-for-bit equality of two float arrays (NaN-safe, -0 != +0).
-bool same_bits(const Vec<float>& a, const Vec<float>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), sizeof(float) * a.size()) == 0;
-}
-
-void expect_same_density(const LatentDensity& a, const LatentDensity& b) {
-  ASSERT_EQ(a.kind(), b.kind());
-  EXPECT_EQ(a.dim(), b.dim());
-  EXPECT_EQ(a.pose_dim(), b.pose_dim());
-  if (a.kind() == DensityKind::kGaussian) {
-    const auto& ga = dynamic_cast<const Gaussian&>(a);
-    const auto& gb = dynamic_cast<const Gaussian&>(b);
-    EXPECT_EQ(ga.mean(), gb.mean());
-    EXPECT_EQ(ga.covariance(), gb.covariance());
-  } else if (a.kind() == DensityKind::kConditionalGaussian) {
-    const auto& ca = dynamic_cast<const ConditionalGaussian&>(a);
-    const auto& cb = dynamic_cast<const ConditionalGaussian&>(b);
-    EXPECT_EQ(ca.joint_mean(), cb.joint_mean());
-    EXPECT_EQ(ca.joint_covariance(), cb.joint_covariance());
-  } else if (a.kind() == DensityKind::kGaussianMixture) {
-    const auto& ma = dynamic_cast<const GaussianMixture&>(a);
-    const auto& mb = dynamic_cast<const GaussianMixture&>(b);
-    ASSERT_EQ(ma.components(), mb.components());
-    EXPECT_EQ(ma.weights(), mb.weights());
-    for (int c = 0; c < ma.components(); ++c) {
-      EXPECT_EQ(ma.component(c).mean(), mb.component(c).mean());
-      EXPECT_EQ(ma.component(c).covariance(), mb.component(c).covariance());
-    }
-  } else if (a.kind() == DensityKind::kConditionalGaussianMixture) {
-    const auto& ma = dynamic_cast<const ConditionalGaussianMixture&>(a);
-    const auto& mb = dynamic_cast<const ConditionalGaussianMixture&>(b);
-    ASSERT_EQ(ma.components(), mb.components());
-    EXPECT_EQ(ma.weights(), mb.weights());
-    for (int c = 0; c < ma.components(); ++c) {
-      EXPECT_EQ(ma.component(c).joint_mean(), mb.component(c).joint_mean());
-      EXPECT_EQ(ma.component(c).joint_covariance(), mb.component(c).joint_covariance());
-    }
-  }
-  // Same parameters must also mean the same draws.
-  Rng ra(7), rb(7);
-  const Eigen::VectorXd pose = Eigen::VectorXd::Constant(a.pose_dim(), 0.4);
-  EXPECT_EQ(a.sample(ra, 5, pose), b.sample(rb, 5, pose));
-}
-
-void expect_same_model(const IkModel& a, const IkModel& b) {
-  EXPECT_EQ(a.robot().id(), b.robot().id());
-  EXPECT_EQ(a.dof(), b.dof());
-  EXPECT_EQ(a.pose_dim(), b.pose_dim());
-
-  const InnConfig& ca = a.inn().config();
-  const InnConfig& cb = b.inn().config();
-  EXPECT_EQ(ca.dim, cb.dim);
-  EXPECT_EQ(ca.blocks, cb.blocks);
-  EXPECT_EQ(ca.hidden, cb.hidden);
-  EXPECT_EQ(ca.hidden_layers, cb.hidden_layers);
-  EXPECT_EQ(ca.clamp, cb.clamp);
-  EXPECT_EQ(ca.seed, cb.seed);
-  EXPECT_TRUE(same_bits(a.inn().params(), b.inn().params()));
-  EXPECT_EQ(a.inn().permutations(), b.inn().permutations());
-
-  EXPECT_EQ(a.prior().mean(), b.prior().mean());
-  EXPECT_EQ(a.prior().std(), b.prior().std());
-  EXPECT_EQ(a.prior().lower(), b.prior().lower());
-  EXPECT_EQ(a.prior().upper(), b.prior().upper());
-  EXPECT_EQ(a.prior().has_limits(), b.prior().has_limits());
-
-  expect_same_density(a.density(), b.density());
-  EXPECT_EQ(a.method(), b.method());
-  EXPECT_EQ(nlohmann::json::parse(a.provenance().recipe_json).value("epochs", -1),
-            nlohmann::json::parse(b.provenance().recipe_json).value("epochs", -1));
-  EXPECT_EQ(a.provenance().dataset.has_value(), b.provenance().dataset.has_value());
-  EXPECT_EQ(a.provenance().summary_json, b.provenance().summary_json);
-
-  // The networks compute the same functions in both directions.
-  Rng rng(99);
-  const int n = a.dof();
-  RowMat<float> in(23, n);
-  for (Eigen::Index i = 0; i < in.size(); ++i) {
-    in.data()[i] = static_cast<float>(rng.normal());
-  }
-  RowMat<float> fa(23, n), fb(23, n), ia(23, n), ib(23, n);
-  Inn<float>::Workspace wa, wb;
-  a.inn().forward(in, fa, wa);
-  b.inn().forward(in, fb, wb);
-  a.inn().inverse(in, ia, wa);
-  b.inn().inverse(in, ib, wb);
-  EXPECT_EQ(fa, fb);
-  EXPECT_EQ(ia, ib);
-  EXPECT_GT((fa - in).cwiseAbs().maxCoeff(), 1e-3f) << "the INN is the identity";
-}
-
-IkModel round_trip(const IkModel& model) { return decode_model(encode_model(model), kPath); }
-
-// Throws unless `call` throws a FileError whose message names kPath and
-// contains every word in `words`.
-template <typename Call>
-void expect_file_error(Call call, const std::vector<std::string>& words,
-                       const std::string& path = kPath) {
-  try {
-    call();
-    ADD_FAILURE() << "no FileError thrown";
-  } catch (const FileError& e) {
-    EXPECT_THAT(e.what(), HasSubstr(path));
-    EXPECT_EQ(e.path(), path);
-    for (const std::string& word : words) EXPECT_THAT(e.what(), HasSubstr(word));
-  }
-}
-
-// Decodes a model file, lets `edit` change the container, re-encodes it and
-// expects decode_model to refuse it with `words` in the message.
-template <typename Edit>
-void expect_refused_after(const IkModel& model, Edit edit, const std::vector<std::string>& words) {
-  TensorFile file = detail::decode_safetensors(encode_model(model), kPath);
-  edit(file);
-  const std::string bytes = detail::encode_safetensors(file);
-  expect_file_error([&] { decode_model(bytes, kPath); }, words);
-}
-
-std::string temp_path(const std::string& name) {
-  return ::testing::TempDir() + "innik_model_test_" + name;
-}
 
 // ------------------------------------------------------------- round trips
 
@@ -325,7 +136,7 @@ TEST(ModelFile, EncodingIsDeterministic) {
   EXPECT_EQ(bytes, encode_model(round_trip(model)));
 }
 
-// The layout promised in model.cpp's comment, seen through the plain
+// The layout promised in model_format.hpp's comment, seen through the plain
 // safetensors reader (what a Python user would see).
 TEST(ModelFile, LayoutAndMetadata) {
   const IkModel model = make_model(4, DensityKind::kGaussian);
@@ -433,16 +244,15 @@ TEST(IkModel, CopiesShareTheImmutableParts) {
   EXPECT_TRUE(same_bits(copy.inn().params(), model.inn().params()));
 }
 
-using innik::testing::expect_invalid;
-
 TEST(IkModel, ConstructorNamesTheInconsistency) {
   const IkModel good = make_model(4, DensityKind::kGaussian);
   const auto density = [&] { return std::shared_ptr<const LatentDensity>(good.density().clone()); };
   const ModelProvenance& provenance = good.provenance();
   expect_invalid([&] { IkModel(nullptr, good.prior(), good.inn(), density(), provenance); },
                  "robot");
-  expect_invalid([&] { IkModel(good.shared_robot(), good.prior(), good.inn(), nullptr, provenance); },
-                 "density");
+  expect_invalid(
+      [&] { IkModel(good.shared_robot(), good.prior(), good.inn(), nullptr, provenance); },
+      "density");
   expect_invalid(
       [&] {
         IkModel(std::make_shared<PlanarChain>(paper_arm(5)), JointPrior::paper(5), good.inn(),
@@ -450,12 +260,14 @@ TEST(IkModel, ConstructorNamesTheInconsistency) {
       },
       "inn: dim 4");
   expect_invalid(
-      [&] { IkModel(good.shared_robot(), JointPrior::paper(3), good.inn(), density(), provenance); },
+      [&] {
+        IkModel(good.shared_robot(), JointPrior::paper(3), good.inn(), density(), provenance);
+      },
       "prior");
   expect_invalid(
       [&] {
-        IkModel(good.shared_robot(), good.prior(), good.inn(),
-                std::make_shared<StandardNormal>(3), provenance);
+        IkModel(good.shared_robot(), good.prior(), good.inn(), std::make_shared<StandardNormal>(3),
+                provenance);
       },
       "density: dim 3");
   expect_invalid(  // latent size right, pose size wrong
@@ -468,21 +280,19 @@ TEST(IkModel, ConstructorNamesTheInconsistency) {
       "pose_dim");
   expect_invalid(
       [&] {
-        IkModel(std::make_shared<PlanarChain>(std::vector<double>{1.0, 1.0}),
-                JointPrior::paper(2), Inn<float>(InnConfig{2, 1, 4, 1, 2.0, 0}),
-                std::make_shared<StandardNormal>(1), provenance);
+        IkModel(std::make_shared<PlanarChain>(std::vector<double>{1.0, 1.0}), JointPrior::paper(2),
+                Inn<float>(InnConfig{2, 1, 4, 1, 2.0, 0}), std::make_shared<StandardNormal>(1),
+                provenance);
       },
       "latent");
   ModelProvenance bad = provenance;
   bad.recipe_json = "{not json";
-  expect_invalid(
-      [&] { IkModel(good.shared_robot(), good.prior(), good.inn(), density(), bad); },
-      "recipe_json");
+  expect_invalid([&] { IkModel(good.shared_robot(), good.prior(), good.inn(), density(), bad); },
+                 "recipe_json");
   bad = provenance;
   bad.summary_json = "";
-  expect_invalid(
-      [&] { IkModel(good.shared_robot(), good.prior(), good.inn(), density(), bad); },
-      "summary_json");
+  expect_invalid([&] { IkModel(good.shared_robot(), good.prior(), good.inn(), density(), bad); },
+                 "summary_json");
 }
 
 TEST(IkModel, SaveRefusesModelsItCouldNotLoad) {
@@ -507,311 +317,14 @@ TEST(IkModel, TheDatasetRecipeIsTypedAndRoundTrips) {
   // A model trained on data innik did not generate has none, and says so.
   ModelProvenance none = model.provenance();
   none.dataset.reset();
-  const IkModel custom = model.with_density(
-      std::shared_ptr<const LatentDensity>(model.density().clone()), none);
+  const IkModel custom =
+      model.with_density(std::shared_ptr<const LatentDensity>(model.density().clone()), none);
   EXPECT_FALSE(decode_model(encode_model(custom), kPath).provenance().dataset.has_value());
 }
 
 TEST(ModelFile, SaveToUnwritablePathIsFileError) {
   const std::string path = temp_path("no_such_dir/model.innik");
   expect_file_error([&] { save_model(path, make_model(4, DensityKind::kGaussian)); }, {}, path);
-}
-
-// ------------------------------------------------------------ bad files
-
-TEST(ModelFile, MissingFileAndDirectory) {
-  const std::string missing = temp_path("does_not_exist.innik");
-  expect_file_error([&] { load_model(missing); }, {"cannot open"}, missing);
-  const std::string dir = ::testing::TempDir();
-  expect_file_error([&] { load_model(dir); }, {"directory"}, dir);
-}
-
-TEST(ModelFile, EmptyFileAndGarbage) {
-  const std::string path = temp_path("empty.innik");
-  { std::ofstream(path, std::ios::binary | std::ios::trunc); }
-  expect_file_error([&] { load_model(path); }, {"too short"}, path);
-  std::remove(path.c_str());
-
-  expect_file_error([] { decode_model("", kPath); }, {"too short"});
-  Rng rng(3);
-  for (int trial = 0; trial < 200; ++trial) {
-    std::string garbage(8 + rng.uniform_int(200), '\0');
-    for (char& c : garbage) c = static_cast<char>(rng.uniform_int(256));
-    if (trial % 2 == 0) {  // a plausible length prefix, garbage header
-      for (int i = 0; i < 8; ++i) garbage[i] = 0;
-      garbage[0] = static_cast<char>(garbage.size() - 8);
-    }
-    expect_file_error([&] { decode_model(garbage, kPath); }, {});
-  }
-}
-
-TEST(ModelFile, SafetensorsFileThatIsNoModel) {
-  TensorFile file;
-  const std::vector<float> w = {1, 2, 3, 4};
-  file.tensors["weight"] = detail::make_tensor(w.data(), {2, 2});
-  expect_file_error([&] { decode_model(detail::encode_safetensors(file), kPath); },
-                    {"not an innik model", "format"});
-  file.metadata["format"] = "pytorch";
-  expect_file_error([&] { decode_model(detail::encode_safetensors(file), kPath); },
-                    {"not an innik model", "pytorch"});
-}
-
-TEST(ModelFile, FormatVersion) {
-  const IkModel model = make_model(4, DensityKind::kGaussian);
-  expect_refused_after(model, [](TensorFile& f) { f.metadata["format_version"] = "2"; },
-                       {"newer innik", "format version 2", "reads up to 1"});
-  expect_refused_after(
-      model, [](TensorFile& f) { f.metadata["format_version"] = "99999999999999999999999"; },
-      {"newer innik"});
-  for (const char* bad : {"", "1.0", "-1", " 1", "one"}) {
-    SCOPED_TRACE(bad);
-    expect_refused_after(model, [&](TensorFile& f) { f.metadata["format_version"] = bad; },
-                         {"format_version", "not an integer"});
-  }
-  expect_refused_after(model, [](TensorFile& f) { f.metadata["format_version"] = "0"; },
-                       {"format_version", "invalid"});
-  expect_refused_after(model, [](TensorFile& f) { f.metadata.erase("format_version"); },
-                       {"format_version", "missing"});
-}
-
-TEST(ModelFile, BadMetadata) {
-  const IkModel model = make_model(4, DensityKind::kGaussian);
-  for (const char* key : {"robot", "dof", "pose_dim", "inn", "density", "method", "recipe",
-                          "summary", "innik_version"}) {
-    SCOPED_TRACE(key);
-    expect_refused_after(model, [&](TensorFile& f) { f.metadata.erase(key); },
-                         {std::string("\"") + key + "\" is missing"});
-  }
-  auto set = [](const char* key, std::string value) {
-    return [=](TensorFile& f) { f.metadata[key] = value; };
-  };
-  expect_refused_after(model, set("robot", "scara[1,2]"), {"robot", "unknown"});
-  expect_refused_after(model, set("robot", "planar[0.5,-1,1]"), {"robot"});
-  expect_refused_after(model, set("robot", "planar[1,1]"), {"dof", "4", "2"});
-  expect_refused_after(model, set("dof", "5"), {"dof", "5"});
-  expect_refused_after(model, set("dof", "four"), {"dof", "not an integer"});
-  expect_refused_after(model, set("pose_dim", "3"), {"pose_dim"});
-  expect_refused_after(model, set("density", "mixture"), {"density", "mixture"});
-  expect_refused_after(model, set("recipe", "{\"a\": "), {"recipe", "JSON"});
-  expect_refused_after(model, set("summary", std::string(100000, '[')), {"summary", "JSON"});
-}
-
-TEST(ModelFile, BadInnConfig) {
-  const IkModel model = make_model(4, DensityKind::kGaussian);
-  const std::string good = R"("dim":4,"blocks":3,"hidden":16,"hidden_layers":2,"clamp":1.7)";
-  auto inn = [](std::string value) { return [=](TensorFile& f) { f.metadata["inn"] = value; }; };
-  expect_refused_after(model, inn("{"), {"inn", "not valid JSON"});
-  expect_refused_after(model, inn("[4, 3]"), {"inn", "not a JSON object"});
-  expect_refused_after(model, inn("{" + good + "}"), {"inn", "missing \"seed\""});
-  expect_refused_after(model, inn("{" + good + ",\"seed\":1,\"x\":1}"), {"inn", "unknown key"});
-  expect_refused_after(model, inn("{" + good + ",\"seed\":-1}"), {"inn", "seed"});
-  expect_refused_after(
-      model, inn(R"({"dim":4,"blocks":0,"hidden":16,"hidden_layers":2,"clamp":1.7,"seed":1})"),
-      {"inn", "blocks"});
-  expect_refused_after(
-      model, inn(R"({"dim":4,"blocks":3,"hidden":16,"hidden_layers":2,"clamp":"big","seed":1})"),
-      {"inn", "clamp"});
-  expect_refused_after(
-      model, inn(R"({"dim":4,"blocks":3.5,"hidden":16,"hidden_layers":2,"clamp":1,"seed":1})"),
-      {"inn", "blocks"});
-  expect_refused_after(
-      model,
-      inn(R"({"dim":4,"blocks":3,"hidden":4294967312,"hidden_layers":2,"clamp":1,"seed":1})"),
-      {"inn", "hidden"});
-  expect_refused_after(
-      model, inn(R"({"dim":5,"blocks":3,"hidden":16,"hidden_layers":2,"clamp":1.7,"seed":1})"),
-      {"inn", "dim 5", "dof 4"});
-  // A config that would need far more weights than the file holds is
-  // refused before anything of that size is allocated.
-  expect_refused_after(
-      model, inn(R"({"dim":4,"blocks":64,"hidden":8192,"hidden_layers":16,"clamp":1.7,"seed":1})"),
-      {"block0.net1.layer0.weight", "shape"});
-}
-
-TEST(ModelFile, BadTensors) {
-  const IkModel model = make_model(4, DensityKind::kGaussian);
-  expect_refused_after(model, [](TensorFile& f) { f.tensors.erase("block1.net2.layer1.bias"); },
-                       {"\"block1.net2.layer1.bias\"", "missing"});
-  expect_refused_after(model, [](TensorFile& f) { f.tensors.erase("density.covariance"); },
-                       {"density.covariance", "missing"});
-  expect_refused_after(model, [](TensorFile& f) { f.tensors.erase("perm0"); },
-                       {"perm0", "missing"});
-  expect_refused_after(model,
-                       [](TensorFile& f) { f.tensors["extra"] = f.tensors.at("prior.mean"); },
-                       {"unexpected tensor", "extra"});
-  expect_refused_after(model, [](TensorFile& f) { f.tensors["perm2"] = f.tensors.at("perm1"); },
-                       {"unexpected tensor", "perm2"});
-  expect_refused_after(model,
-                       [](TensorFile& f) {
-                         const std::vector<double> v(5, 0.0);
-                         f.tensors["prior.mean"] = detail::make_tensor(v.data(), {5});
-                       },
-                       {"prior.mean", "shape [5]", "expected [4]"});
-  expect_refused_after(
-      model,
-      [](TensorFile& f) {
-        const std::vector<float> v(2 * 16, 0.0f);
-        f.tensors["block0.net1.layer0.weight"] = detail::make_tensor(v.data(), {16, 2});
-      },
-      {"block0.net1.layer0.weight", "shape"});
-  expect_refused_after(model,
-                       [](TensorFile& f) {
-                         const std::vector<float> v(4, 0.0f);
-                         f.tensors["prior.std"] = detail::make_tensor(v.data(), {4});
-                       },
-                       {"prior.std", "dtype F32"});
-}
-
-TEST(ModelFile, BadValues) {
-  const IkModel model = make_model(4, DensityKind::kGaussian);
-  auto set_f32 = [](const char* name, int index, float value) {
-    return [=](TensorFile& f) {
-      std::memcpy(&f.tensors.at(name).bytes[sizeof(float) * index], &value, sizeof value);
-    };
-  };
-  auto set_f64 = [](const char* name, int index, double value) {
-    return [=](TensorFile& f) {
-      std::memcpy(&f.tensors.at(name).bytes[sizeof(double) * index], &value, sizeof value);
-    };
-  };
-  auto set_perm = [](std::vector<std::int64_t> perm) {
-    return [=](TensorFile& f) { f.tensors["perm0"] = detail::make_tensor(perm.data(), {4}); };
-  };
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  expect_refused_after(model, set_f32("block2.net1.layer1.weight", 17, nan),
-                       {"block2.net1.layer1.weight", "NaN"});
-  expect_refused_after(model, set_f32("block0.net2.layer2.bias", 1, INFINITY),
-                       {"block0.net2.layer2.bias", "infinity"});
-  expect_refused_after(model, set_perm({0, 0, 1, 2}), {"perm0", "not a permutation"});
-  expect_refused_after(model, set_perm({0, 1, 2, 4}), {"perm0", "not a permutation"});
-  expect_refused_after(model, set_perm({0, 1, 2, -3}), {"perm0", "not a permutation"});
-  // Would read as 3 if narrowed to 32 bits before the check.
-  expect_refused_after(model, set_perm({0, 1, 2, (std::int64_t{1} << 32) + 3}),
-                       {"perm0", "not a permutation"});
-  // Not positive definite: eigenvalues 3 and -1.
-  expect_refused_after(model,
-                       [](TensorFile& f) {
-                         const std::vector<double> cov = {1, 2, 2, 1};
-                         f.tensors["density.covariance"] = detail::make_tensor(cov.data(), {2, 2});
-                       },
-                       {"density", "covariance"});
-  expect_refused_after(model, set_f64("density.covariance", 1, 0.25),
-                       {"density", "covariance"});  // no longer symmetric
-  expect_refused_after(model, set_f64("density.mean", 0, kInf), {"density.mean"});
-  expect_refused_after(model, set_f64("prior.std", 2, -0.5), {"prior", "std[2]"});
-  expect_refused_after(model, set_f64("prior.mean", 0, kInf), {"prior.mean"});
-  expect_refused_after(model, set_f64("prior.lower", 1, std::nan("")), {"prior.lower", "NaN"});
-  expect_refused_after(model,
-                       [&](TensorFile& f) {
-                         set_f64("prior.lower", 3, 1.0)(f);
-                         set_f64("prior.upper", 3, 0.5)(f);
-                       },
-                       {"prior", "lower[3]"});
-  expect_refused_after(make_model(4, DensityKind::kConditionalGaussian),
-                       set_f64("density.joint_covariance", 0, -1.0),
-                       {"density", "joint_covariance"});
-}
-
-TEST(ModelFile, RefusesBadMixtures) {
-  const IkModel gmm = make_model(4, DensityKind::kGaussianMixture);  // K = 3, d = 2
-  auto set_f64 = [](const std::string& name, std::size_t index, double value) {
-    return [=](TensorFile& f) {
-      std::memcpy(&f.tensors.at(name).bytes[sizeof(double) * index], &value, sizeof value);
-    };
-  };
-  expect_refused_after(gmm, set_f64("density.weights", 0, 0.9), {"weights", "sum to 1"});
-  expect_refused_after(gmm, set_f64("density.weights", 1, -0.1), {"weights", "entry 1"});
-  expect_refused_after(gmm, set_f64("density.weights", 2, std::nan("")),
-                       {"density.weights", "NaN"});
-  expect_refused_after(gmm, set_f64("density.means", 3, kInf), {"density.means"});
-  // Component 1's covariance [[1, 2], [2, 1]]: eigenvalues 3 and -1.
-  expect_refused_after(gmm,
-                       [&](TensorFile& f) {
-                         for (const auto& [i, v] :
-                              std::vector<std::pair<int, double>>{{4, 1}, {5, 2}, {6, 2}, {7, 1}}) {
-                           set_f64("density.covariances", i, v)(f);
-                         }
-                       },
-                       {"covariances", "component 1", "positive definite"});
-  expect_refused_after(gmm, set_f64("density.covariances", 1, 0.123),
-                       {"covariances", "component 0", "symmetric"});
-  expect_refused_after(gmm, [](TensorFile& f) { f.tensors.erase("density.weights"); },
-                       {"density.weights", "missing"});
-  expect_refused_after(gmm,
-                       [](TensorFile& f) {
-                         const std::vector<double> w = {0.5, 0.5};
-                         f.tensors["density.weights"] = detail::make_tensor(w.data(), {2});
-                       },
-                       {"density.means", "shape"});  // K = 2 but 3 means
-  expect_refused_after(gmm,
-                       [](TensorFile& f) {
-                         const std::vector<double> w(65, 1.0 / 65);
-                         f.tensors["density.weights"] = detail::make_tensor(w.data(), {65});
-                       },
-                       {"density.weights", "1 <= K <= 64"});
-  const IkModel conditional = make_model(4, DensityKind::kConditionalGaussianMixture);
-  expect_refused_after(conditional, set_f64("density.joint_covariances", 16 + 0, -1.0),
-                       {"joint_covariances", "component 1"});
-  expect_refused_after(conditional, [](TensorFile& f) { f.tensors.erase("density.joint_means"); },
-                       {"density.joint_means", "missing"});
-}
-
-// ------------------------------------------------------ robustness sweeps
-
-// A model small enough that sweeping every byte stays fast.
-IkModel small_model() {
-  const IkModel model = make_model(4, DensityKind::kGaussian, /*limits=*/true);
-  InnConfig config = model.inn().config();
-  config.blocks = 2;
-  config.hidden = 3;
-  config.hidden_layers = 1;
-  Inn<float> inn(config);
-  Rng rng(11);
-  for (float& p : inn.params()) p = static_cast<float>(0.5 * rng.normal());
-  return with_inn(model, inn);
-}
-
-TEST(ModelFile, EveryTruncationIsRefused) {
-  const std::string bytes = encode_model(small_model());
-  ASSERT_NO_THROW(decode_model(bytes, kPath));
-  for (std::size_t length = 0; length < bytes.size(); ++length) {
-    try {
-      decode_model(std::string_view(bytes).substr(0, length), kPath);
-      ADD_FAILURE() << "truncation to " << length << " bytes was accepted";
-    } catch (const FileError& e) {
-      if (std::string(e.what()).find(kPath) == std::string::npos) {
-        ADD_FAILURE() << "message without the path: " << e.what();
-      }
-    } catch (const std::exception& e) {
-      ADD_FAILURE() << "length " << length << ": not a FileError: " << e.what();
-    }
-  }
-}
-
-// Every single-bit flip either still loads a valid model or is refused
-// with a FileError; nothing crashes and nothing else escapes.
-TEST(ModelFile, EverySingleBitFlipLoadsOrIsRefused) {
-  const std::string bytes = encode_model(small_model());
-  int loaded = 0, refused = 0;
-  for (std::size_t i = 0; i < bytes.size(); ++i) {
-    for (int bit = 0; bit < 8; ++bit) {
-      std::string flipped = bytes;
-      flipped[i] = static_cast<char>(flipped[i] ^ (1 << bit));
-      try {
-        // What loads is consistent by construction, and must save again.
-        const IkModel model = decode_model(flipped, kPath);
-        decode_model(encode_model(model), kPath);
-        ++loaded;
-      } catch (const FileError&) {
-        ++refused;
-      } catch (const std::exception& e) {
-        ADD_FAILURE() << "byte " << i << " bit " << bit << ": " << e.what();
-      }
-    }
-  }
-  // Flips in the weights load, flips in the structure do not.
-  EXPECT_GT(loaded, 0);
-  EXPECT_GT(refused, 0);
 }
 
 }  // namespace
