@@ -8,6 +8,7 @@ add_executable(innik_cli
   cmd_train_conditional.cpp
   cmd_eval.cpp
   eval_bands.cpp
+  eval_spatial.cpp
   cmd_compare.cpp
   cmd_solve.cpp
   cmd_reproduce.cpp

@@ -81,6 +81,7 @@ void run_ablate(const AblateArgs& a) {
       const std::string file =
           a.models_dir + "/planar" + std::to_string(dof) + "-" + method + ".innik";
       const IkModel base = load_model(file);
+      require_expost(base, file, "ablate compares ex-post densities");
       const DataSplits data = dataset_of(base);
       if (a.poses > data.test.size()) {
         throw std::invalid_argument("--poses: " + file + " has " +
@@ -99,8 +100,8 @@ void run_ablate(const AblateArgs& a) {
         const ExPostDensitySpec spec = density_spec_from_cli(name, a.seed, a.fit_samples);
         const auto start = std::chrono::steady_clock::now();
         ExPostFitReport fit;
-        const auto model = std::make_shared<const IkModel>(
-            base.with_density(fit_expost_density(spec, base.inn(), data.train, &fit), base.provenance()));
+        const auto model = std::make_shared<const IkModel>(base.with_density(
+            fit_expost_density(spec, base.inn(), data.train, &fit), base.provenance()));
         Cell c;
         c.dof = dof;
         c.inn = inn_name;

@@ -10,9 +10,11 @@
 #include "common.hpp"
 #include "density_option.hpp"
 #include "eval_bands.hpp"
+#include "eval_spatial.hpp"
 #include "innik/eval/metrics.hpp"
 #include "innik/train/expost.hpp"
 #include "memory.hpp"
+#include "robot_option.hpp"
 
 namespace innik::cli {
 namespace {
@@ -28,6 +30,7 @@ struct EvalArgs {
   std::int64_t uniform_targets = 10000;
   std::int64_t support_min_count = 1;
   double temperature = 1.0;
+  RobotArgs robot;  // the URDF of a spatial model
 };
 
 nlohmann::json stats_json(const IkErrorStats& s) {
@@ -41,7 +44,8 @@ nlohmann::json stats_json(const IkErrorStats& s) {
 }
 
 void run_eval(const EvalArgs& a) {
-  const IkModel loaded = load_model(a.model);
+  const IkModel loaded = load_model(a.model, a.robot.urdf.empty() ? nullptr : load_robot(a.robot));
+  if (!a.refit.empty()) require_expost(loaded, "--refit", "it replaces an ex-post density");
   const DatasetOptions d = dataset_options_of(loaded);
   const std::int64_t poses = a.poses > 0 ? std::min(a.poses, d.test) : d.test;
   // Targets, latents, joints and errors of every (pose, sample) row at once.
@@ -49,6 +53,13 @@ void run_eval(const EvalArgs& a) {
                    std::to_string(poses) + " test poses",
                double(poses) * a.samples_per_pose * (2.0 * loaded.dof() + 2) * sizeof(double));
   const DataSplits data = dataset_of(loaded);
+  if (!a.robot.urdf.empty()) {
+    if (a.bands) throw std::invalid_argument("--bands: planar arms only");
+    if (!a.refit.empty()) throw std::invalid_argument("--refit-density: planar arms only");
+    print_spatial_eval(std::make_shared<const IkModel>(loaded), data.test,
+                       {a.samples_per_pose, a.poses, a.temperature, a.seed, a.json});
+    return;
+  }
   if (loaded.conditional() || a.bands) {
     // Conditional models have no ex-post density: seeds through IkSolver.
     BandArgs b{a.samples_per_pose,
@@ -64,9 +75,9 @@ void run_eval(const EvalArgs& a) {
   const IkModel model =
       a.refit.empty()
           ? loaded
-          : loaded.with_density(
-                fit_expost_density(density_spec_from_cli(a.refit, a.seed), loaded.inn(), data.train),
-                loaded.provenance());
+          : loaded.with_density(fit_expost_density(density_spec_from_cli(a.refit, a.seed),
+                                                   loaded.inn(), data.train),
+                                loaded.provenance());
   EvalOptions o;
   o.samples_per_pose = a.samples_per_pose;
   o.max_poses = a.poses;
@@ -165,6 +176,7 @@ void add_eval_command(CLI::App& app) {
       ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 40));
   cmd->add_option("--temperature", a->temperature,
                   "Conditional models: latents z ~ N(0, t^2 I) (default 1)");
+  add_robot_options(cmd, &a->robot, false);
   cmd->add_flag("--json", a->json, "Print JSON");
   cmd->callback([a] { run_eval(*a); });
 }

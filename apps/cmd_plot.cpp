@@ -342,6 +342,7 @@ void run_latents(const LatentsArgs& a) {
     throw std::invalid_argument("--near: must be a finite radius > 0");
   }
   const IkModel model = load_model(a.model);
+  require_expost(model, "--model", "plot latents draws the latents of an ex-post model");
   const int m = model.pose_dim(), d = model.latent_dim();
   if (d < 2) throw std::invalid_argument("--model: plot latents needs >= 2 latent dimensions");
   const Eigen::VectorXd pose = parse_pose(a.pose, m);
@@ -413,12 +414,13 @@ void run_latents(const LatentsArgs& a) {
   svg.text(20, 26, file_name(a.model) + ": latents z = g_z(θ) and the ex-post Gaussians", title);
   TextStyle sub;
   sub.fill = "#555";
-  svg.text(20, 44,
-           (d > 2 ? "first two of " + std::to_string(d) + " latent dimensions; " : std::string()) +
-               std::to_string(shown) + " of " + std::to_string(data.train.size()) +
-               " training latents; Gaussians fitted to " + std::to_string(fit_set->size()) +
-               "; the model samples from: " + std::string(density_kind_name(model.density().kind())),
-           sub);
+  svg.text(
+      20, 44,
+      (d > 2 ? "first two of " + std::to_string(d) + " latent dimensions; " : std::string()) +
+          std::to_string(shown) + " of " + std::to_string(data.train.size()) +
+          " training latents; Gaussians fitted to " + std::to_string(fit_set->size()) +
+          "; the model samples from: " + std::string(density_kind_name(model.density().kind())),
+      sub);
   svg.text(20, 60,
            std::to_string(a.k) + " seeds each for the target (" + fmt("%g", pose[0]) + ", " +
                fmt("%g", pose[1]) + "): marginal q(z) vs conditional q(z | x); " +

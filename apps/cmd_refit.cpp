@@ -29,6 +29,7 @@ void run_refit(const RefitArgs& a) {
   check_output_path("--out", a.out);
   const ExPostDensitySpec spec = density_spec_from_cli(a.density, a.seed, a.samples);
   const IkModel loaded = load_model(a.model);
+  require_expost(loaded, "--model", "refit replaces an ex-post model's density");
   const DataSplits data = dataset_of(loaded);
   ExPostFitReport fit;
   std::shared_ptr<const LatentDensity> density =

@@ -72,18 +72,14 @@ void run_train_conditional(const TrainArgs& a, std::shared_ptr<const Robot> robo
   }
   ModelProvenance provenance;
   provenance.method = "conditional";
-  provenance.dataset = DatasetRecipe{dataset.at("samples").get<std::int64_t>(),
-                                     dataset.at("validation").get<std::int64_t>(),
-                                     dataset.at("test").get<std::int64_t>(),
-                                     dataset.at("seed").get<std::uint64_t>()};
+  provenance.dataset = DatasetRecipe{
+      dataset.at("samples").get<std::int64_t>(), dataset.at("validation").get<std::int64_t>(),
+      dataset.at("test").get<std::int64_t>(), dataset.at("seed").get<std::uint64_t>()};
   provenance.recipe_json = nlohmann::json{{"train", nlohmann::json::parse(to_json(o))},
                                           {"conditional", nlohmann::json::parse(to_json(c))}}
                                .dump();
   provenance.summary_json = to_json(summary);
-  // The format's required ex-post fields: an identity placeholder, unused.
-  const IkModel model(robot, prior, Inn<float>(InnConfig{robot->dof(), 1, 1, 0, 2.0, 0}),
-                      std::make_shared<StandardNormal>(robot->dof() - robot->pose_dim()),
-                      std::move(provenance), net);
+  const IkModel model(robot, prior, net, std::move(provenance));
   save_model(a.out, model);
   if (summary.termination == TrainTermination::kTimeBudget) {
     if (!a.quiet) {

@@ -128,6 +128,12 @@ DataSplits dataset_of(const IkModel& model) {
   return generate_dataset(model.robot(), model.prior(), dataset_options_of(model));
 }
 
+void require_expost(const IkModel& model, const std::string& option, const std::string& needs) {
+  if (!model.conditional()) return;
+  throw std::invalid_argument(option + ": a conditional model (method " + model.method() +
+                              ") has no ex-post latents; " + needs);
+}
+
 nlohmann::json to_json(const Eigen::VectorXd& v) {
   return std::vector<double>(v.data(), v.data() + v.size());
 }

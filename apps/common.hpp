@@ -75,6 +75,11 @@ void check_output_path(const std::string& option, const std::string& path,
 DatasetOptions dataset_options_of(const IkModel& model);
 DataSplits dataset_of(const IkModel& model);
 
+// Commands that work on the ex-post latents (plot latents, refit, ablate,
+// eval --refit) refuse a conditional model: it has no ex-post network.
+// Throws std::invalid_argument naming `option` and what the command needs.
+void require_expost(const IkModel& model, const std::string& option, const std::string& needs);
+
 // JSON helpers.
 nlohmann::json to_json(const Eigen::VectorXd& v);
 

@@ -13,6 +13,8 @@ add_library(innik
   src/eval/bench_ik.cpp
   src/eval/metrics.cpp
   src/eval/radius_bands.cpp
+  src/eval/seed_samples.cpp
+  src/eval/spatial_errors.cpp
   src/eval/solution_metrics.cpp
   src/model/float_range.cpp
   src/model/model.cpp

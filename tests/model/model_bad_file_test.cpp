@@ -71,8 +71,8 @@ TEST(ModelFile, SafetensorsFileThatIsNoModel) {
 
 TEST(ModelFile, FormatVersion) {
   const IkModel model = make_model(4, DensityKind::kGaussian);
-  expect_refused_after(model, [](TensorFile& f) { f.metadata["format_version"] = "2"; },
-                       {"newer innik", "format version 2", "reads up to 1"});
+  expect_refused_after(model, [](TensorFile& f) { f.metadata["format_version"] = "3"; },
+                       {"newer innik", "format version 3", "reads up to 2"});
   expect_refused_after(
       model, [](TensorFile& f) { f.metadata["format_version"] = "99999999999999999999999"; },
       {"newer innik"});

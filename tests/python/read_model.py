@@ -98,14 +98,15 @@ def planar_fk(robot, theta):
 
 meta, t = read_innik(sys.argv[1])
 print("robot", meta["robot"])
-print("density", meta["density"])
+print("density", meta.get("density", "none"))  # a conditional model has none
 print("tensors", len(t))
 for name in ("density.mean", "density.joint_mean"):
     if name in t:
         print(name, " ".join(repr(float(v)) for v in t[name]))
 dof = int(meta["dof"])
 theta = [float(v) for v in sys.argv[2:]] or [0.1] * dof
-print("g(theta)", " ".join(repr(float(v)) for v in inn_forward(meta, t, theta)))
+if "inn" in meta:  # the ex-post network (version-2 conditional files have none)
+    print("g(theta)", " ".join(repr(float(v)) for v in inn_forward(meta, t, theta)))
 if "conditional" in meta and meta["robot"].startswith("planar"):
     pose = planar_fk(meta["robot"], theta)
     dim = json.loads(meta["conditional"])["dim"]

@@ -108,8 +108,7 @@ IkModel conditional_model(const ConditionalInn<float>& net) {
   ModelProvenance provenance;
   provenance.method = "conditional";
   return IkModel(std::make_shared<PlanarChain>(robot()), JointPrior::paper(4),
-                 Inn<float>(InnConfig{4, 1, 1, 0, 2.0, 0}), std::make_shared<StandardNormal>(2),
-                 provenance, std::make_shared<ConditionalInn<float>>(net));
+                 std::make_shared<ConditionalInn<float>>(net), provenance);
 }
 
 // The file carries the network exactly, and IkSolver seeds from it: equal

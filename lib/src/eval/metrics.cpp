@@ -25,6 +25,12 @@ bool EvalOptions::is_valid(std::string* why) const {
 EvalReport evaluate_model(const IkModel& model, const Dataset& test, const EvalOptions& options) {
   std::string why;
   if (!options.is_valid(&why)) throw std::invalid_argument(why);
+  if (model.conditional()) {
+    // Its figures (own density, N(0, I), oracle z) are the ex-post model's.
+    throw std::invalid_argument(
+        "model: evaluate_model measures ex-post models; a conditional model is measured by "
+        "radius_band_errors and the solution metrics");
+  }
   const Robot& robot = model.robot();
   const int m = robot.pose_dim(), d = model.latent_dim();
   if (test.theta.cols() != robot.dof() || test.pose.cols() != m) {

@@ -1,5 +1,7 @@
 #include "innik/eval/radius_bands.hpp"
 
+#include "innik/eval/seed_samples.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -55,28 +57,17 @@ RadiusBandReport radius_band_errors(const IkSolver& solver, const RowMatrixXd& p
     throw std::invalid_argument("edges: must be non-empty and ascending");
   }
   if (k < 1) throw std::invalid_argument("k: must be >= 1");
-  SolveOptions o = solver.options();
-  o.refine_seeds = false;
-  const IkSolver seeds_only(std::shared_ptr<const IkModel>(&solver.model(), [](const IkModel*) {}),
-                            o);
   const Robot& robot = solver.model().robot();
   const Eigen::Index P = poses.rows();
-  const int n = robot.dof(), m = robot.pose_dim();
-  RowMatrixXd thetas(P * k, n), targets(P * k, m);
+  const int m = robot.pose_dim();
+  const RowMatrixXd thetas = unrefined_seeds(solver, poses, k);
+  const RowMatrixXd targets = repeat_rows(poses, k);
   std::vector<int> band(static_cast<std::size_t>(P * k));
-  Solutions s;
-  SolveWorkspace ws;
   for (Eigen::Index i = 0; i < P; ++i) {
-    const Eigen::VectorXd pose = poses.row(i).transpose();
-    seeds_only.solve(pose, k, s, ws);
-    const double radius = pose.head(std::min(m, 3)).norm();
+    const double radius = poses.row(i).head(std::min(m, 3)).norm();
     const int b =
         static_cast<int>(std::upper_bound(edges.begin(), edges.end(), radius) - edges.begin()) - 1;
-    for (int j = 0; j < k; ++j) {
-      thetas.row(i * k + j) = s.solutions[j].seed.transpose();
-      targets.row(i * k + j) = poses.row(i);
-      band[i * k + j] = b;
-    }
+    for (int j = 0; j < k; ++j) band[i * k + j] = b;
   }
   RadiusBandReport r;
   r.overall = ik_error_stats(robot, thetas, targets);

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "innik/core/random.hpp"
+#include "innik/nn/conditional_sampling.hpp"
 
 namespace innik::detail {
 namespace {
@@ -30,9 +31,33 @@ void check_input(const char* part, const char* what, double v) {
   }
 }
 
+// A conditional model: its inverse on N(0, I) draws for the poses of prior
+// draws must stay finite.
+void check_conditional_range(const IkModel& model) {
+  const int n = model.robot().dof(), m = model.robot().pose_dim();
+  Rng rng(kProbeSeed);
+  RowMatrixXd poses(kProbes, m);
+  Eigen::VectorXd t(n);
+  for (int i = 0; i < kProbes; ++i) {
+    model.prior().sample(rng, t.data());
+    model.robot().evaluate(t.data(), poses.row(i).data(), nullptr);
+    for (int c = 0; c < m; ++c) {
+      check_input("robot", "the pose of a prior draw has a value", poses(i, c));
+    }
+  }
+  const RowMatrixXd theta =
+      sample_conditional_rows(*model.conditional(), model.robot(), poses, 1.0, kProbeSeed);
+  if (!theta.allFinite()) {
+    throw std::invalid_argument(
+        "conditional: the network's inverse overflows float on prior poses (weights or biases "
+        "too large)");
+  }
+}
+
 }  // namespace
 
 void check_float_range(const IkModel& model) {
+  if (model.conditional()) return check_conditional_range(model);
   const int n = model.robot().dof(), m = model.robot().pose_dim(), d = n - m;
   Rng rng(kProbeSeed);
   RowMat<float> theta(kProbes, n), x(kProbes, n), out(kProbes, n);

@@ -101,7 +101,19 @@ class Decoder {
         throw fail(std::string("metadata \"") + key + "\" is missing");
       }
     }
+    if (!is_conditional()) {
+      for (const char* key : {"inn", "density"}) {
+        if (metadata.count(key) == 0) {
+          throw fail(std::string("metadata \"") + key + "\" is missing");
+        }
+      }
+    }
   }
+
+  bool is_conditional() const { return file_.metadata.count("conditional") > 0; }
+  // A version-1 conditional file also holds an identity ex-post network and
+  // N(0, I), which the format then required: checked, then dropped.
+  bool has_expost() const { return file_.metadata.count("inn") > 0; }
 
   // given: the robot the caller loaded (a URDF chain, whose id holds only
   // the file's hash); it must be the one the model names.
@@ -119,7 +131,7 @@ class Decoder {
     }
     check_count("dof", robot->dof(), *robot);
     check_count("pose_dim", robot->pose_dim(), *robot);
-    if (robot->dof() - robot->pose_dim() < 1) {
+    if (!is_conditional() && robot->dof() - robot->pose_dim() < 1) {
       throw fail("robot " + quote(robot->id()) + " has pose_dim " +
                  std::to_string(robot->pose_dim()) + " >= dof " + std::to_string(robot->dof()) +
                  ": no latent dimensions");
@@ -390,13 +402,19 @@ IkModel decode_checked(std::string_view bytes, const std::string& path,
   decoder.check_format();
   std::shared_ptr<const Robot> robot = decoder.robot(std::move(given_robot));
   const int n = robot->dof(), m = robot->pose_dim();
-  const InnConfig config = decoder.inn_config(n);
-  const DensityKind kind = decoder.density_kind();
-  // Before anything is allocated from the config, so the file's own size
-  // bounds what loading it costs.
-  const int components = decoder.mixture_components(kind);
-  std::vector<TensorSpec> specs = expected_tensors(config, n, m, kind, components);
-  const bool conditional = file.metadata.count("conditional") > 0;
+  const bool conditional = decoder.is_conditional(), expost = decoder.has_expost();
+  InnConfig config;
+  DensityKind kind = DensityKind::kStandardNormal;
+  int components = 0;
+  std::vector<TensorSpec> specs = detail::prior_tensors(n);
+  if (expost) {
+    config = decoder.inn_config(n);
+    kind = decoder.density_kind();
+    // Before anything is allocated from the config, so the file's own size
+    // bounds what loading it costs.
+    components = decoder.mixture_components(kind);
+    specs = expected_tensors(config, n, m, kind, components);
+  }
   ConditionalInnConfig conditional_config;
   if (conditional) {
     conditional_config = detail::read_conditional_config(file, n, path);
@@ -411,13 +429,16 @@ IkModel decode_checked(std::string_view bytes, const std::string& path,
   provenance.recipe_json = decoder.json_text("recipe");
   provenance.summary_json = decoder.json_text("summary");
   provenance.dataset = decoder.dataset_recipe(provenance.recipe_json);
-  std::shared_ptr<const ConditionalInn<float>> conditional_inn;
-  if (conditional) conditional_inn = detail::read_conditional(file, conditional_config, path);
   std::optional<IkModel> model;
   try {
-    model.emplace(std::move(robot), decoder.prior(n), decoder.inn(config),
-                  decoder.density(kind, n, m, components), std::move(provenance),
-                  std::move(conditional_inn));
+    if (conditional) {
+      model.emplace(std::move(robot), decoder.prior(n),
+                    detail::read_conditional(file, conditional_config, path),
+                    std::move(provenance));
+    } else {
+      model.emplace(std::move(robot), decoder.prior(n), decoder.inn(config),
+                    decoder.density(kind, n, m, components), std::move(provenance));
+    }
   } catch (const std::invalid_argument& e) {
     throw decoder.fail(std::string("inconsistent model: ") + e.what());
   }

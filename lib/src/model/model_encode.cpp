@@ -96,10 +96,8 @@ void add_density(TensorFile* file, const LatentDensity& density) {
   throw std::invalid_argument("density: this density type cannot be stored in a model file");
 }
 
-}  // namespace
-
-std::string encode_model(const IkModel& model) {
-  const Inn<float>& inn = model.inn();
+// The ex-post INN's tensors: subnet layers and permutations.
+void add_inn(TensorFile* file, const Inn<float>& inn) {
   const Vec<float>& params = inn.params();
   for (Eigen::Index i = 0; i < params.size(); ++i) {
     if (!std::isfinite(params[i])) {
@@ -107,6 +105,30 @@ std::string encode_model(const IkModel& model) {
       throw std::invalid_argument("inn: parameter " + std::to_string(i) + " is not finite");
     }
   }
+  for (std::size_t k = 0; k < inn.layout().size(); ++k) {
+    for (const int j : {1, 2}) {
+      const auto& layers = subnet(inn.layout()[k], j).layers();
+      for (std::size_t l = 0; l < layers.size(); ++l) {
+        const DenseLayout& d = layers[l];
+        const int b = static_cast<int>(k), ll = static_cast<int>(l);
+        file->tensors[layer_name(b, j, ll, "weight")] =
+            detail::make_tensor(params.data() + d.w_offset, {d.in, d.out});
+        file->tensors[layer_name(b, j, ll, "bias")] =
+            detail::make_tensor(params.data() + d.b_offset, {d.out});
+      }
+    }
+  }
+  const int n = inn.dim();
+  for (std::size_t k = 0; k < inn.permutations().size(); ++k) {
+    const auto& perm = inn.permutations()[k];
+    const std::vector<std::int64_t> values(perm.begin(), perm.end());
+    file->tensors[perm_name(static_cast<int>(k))] = detail::make_tensor(values.data(), {n});
+  }
+}
+
+}  // namespace
+
+std::string encode_model(const IkModel& model) {
   // The typed dataset recipe is the source of truth for the recipe's
   // "dataset" object (the constructor checked both texts are valid JSON).
   const ModelProvenance& provenance = model.provenance();
@@ -119,42 +141,26 @@ std::string encode_model(const IkModel& model) {
   }
 
   TensorFile file;
-  for (std::size_t k = 0; k < inn.layout().size(); ++k) {
-    for (const int j : {1, 2}) {
-      const auto& layers = subnet(inn.layout()[k], j).layers();
-      for (std::size_t l = 0; l < layers.size(); ++l) {
-        const DenseLayout& d = layers[l];
-        const int b = static_cast<int>(k), ll = static_cast<int>(l);
-        file.tensors[layer_name(b, j, ll, "weight")] =
-            detail::make_tensor(params.data() + d.w_offset, {d.in, d.out});
-        file.tensors[layer_name(b, j, ll, "bias")] =
-            detail::make_tensor(params.data() + d.b_offset, {d.out});
-      }
-    }
-  }
-  const int n = inn.dim();
-  for (std::size_t k = 0; k < inn.permutations().size(); ++k) {
-    const auto& perm = inn.permutations()[k];
-    const std::vector<std::int64_t> values(perm.begin(), perm.end());
-    file.tensors[perm_name(static_cast<int>(k))] = detail::make_tensor(values.data(), {n});
+  auto& meta = file.metadata;
+  if (model.conditional()) {
+    detail::add_conditional(&file, *model.conditional());
+    meta["format_version"] = "2";
+  } else {
+    add_inn(&file, model.inn());
+    add_density(&file, model.density());
+    meta["inn"] = detail::inn_config_to_json(model.inn().config()).dump();
+    meta["density"] = density_kind_name(model.density().kind());
+    meta["format_version"] = "1";  // readable by every innik that reads ex-post models
   }
   add_vector(&file, "prior.mean", model.prior().mean());
   add_vector(&file, "prior.std", model.prior().std());
   add_vector(&file, "prior.lower", model.prior().lower());
   add_vector(&file, "prior.upper", model.prior().upper());
-  add_density(&file, model.density());
-  if (model.conditional()) detail::add_conditional(&file, *model.conditional());
-
-  const json inn_json = detail::inn_config_to_json(inn.config());
-  auto& meta = file.metadata;
   meta["format"] = kModelFormatName;
-  meta["format_version"] = std::to_string(kModelFormatVersion);
   meta["robot"] = model.robot().id();
   meta["dof"] = std::to_string(model.robot().dof());
   meta["pose_dim"] = std::to_string(model.robot().pose_dim());
   if (model.prior().kind() == PriorKind::kUniform) meta["prior"] = "uniform";
-  meta["inn"] = inn_json.dump();
-  meta["density"] = density_kind_name(model.density().kind());
   meta["method"] = provenance.method;
   meta["recipe"] = recipe.dump();
   meta["summary"] = provenance.summary_json;

@@ -19,6 +19,14 @@ void add_subnet_specs(int block, int net, int in, int out, const InnConfig& conf
 
 }  // namespace
 
+std::vector<TensorSpec> prior_tensors(int n) {
+  std::vector<TensorSpec> specs;
+  for (const char* name : {"prior.mean", "prior.std", "prior.lower", "prior.upper"}) {
+    specs.push_back({name, DType::F64, {n}});
+  }
+  return specs;
+}
+
 std::vector<TensorSpec> expected_tensors(const InnConfig& config, int n, int m, DensityKind kind,
                                          int k) {
   std::vector<TensorSpec> specs;
@@ -30,9 +38,7 @@ std::vector<TensorSpec> expected_tensors(const InnConfig& config, int n, int m, 
   for (int k = 0; k + 1 < config.blocks; ++k) {
     specs.push_back({perm_name(k), DType::I64, {n}});
   }
-  for (const char* name : {"prior.mean", "prior.std", "prior.lower", "prior.upper"}) {
-    specs.push_back({name, DType::F64, {n}});
-  }
+  for (TensorSpec& spec : prior_tensors(n)) specs.push_back(std::move(spec));
   const int d = n - m;
   switch (kind) {
     case DensityKind::kStandardNormal:

@@ -1,7 +1,7 @@
 // The innik model file's layout: what its writer (model_encode.cpp) puts in
 // and its reader (model_decode.cpp) checks for.
 //
-// File layout (format "innik-model", format_version 1). All tensor data is
+// File layout (format "innik-model", format_version 1 or 2). All tensor data is
 // little-endian and row-major; n is the robot's dof, m its pose_dim and
 // d = n - m the latent dimension.
 //
@@ -49,10 +49,13 @@
 //     recipe          JSON text: training options and dataset settings
 //     summary         JSON text: the training summary
 //     innik_version   the innik that wrote the file (informational)
-//     conditional     optional: a conditional model's network config (JSON),
-//                     with its cond.* tensors (model/conditional_model.hpp)
-//   All keys but conditional are required; other keys are ignored, so tools
-//   may add notes.
+//     conditional     a conditional model's network config (JSON), with its
+//                     cond.* tensors (model/conditional_model.hpp)
+//   An ex-post model has every key but conditional (format_version 1). A
+//   conditional model (format_version 2) has conditional and neither inn nor
+//   density, nor their tensors; version-1 conditional files also carry an
+//   identity ex-post network and N(0, I), which are checked and dropped.
+//   Other keys are ignored, so tools may add notes.
 //
 // Loading treats the file as untrusted: every check happens before anything
 // is sized from the file's contents, and every problem is a FileError.
@@ -78,10 +81,11 @@ inline constexpr std::size_t kMaxModelJsonDepth = 128;
 inline bool is_valid_model_json(const std::string& text) {
   return json_problem(text, kMaxModelJsonDepth).empty();
 }
-// Every key save_model writes; load_model requires them all.
-inline constexpr const char* kRequiredModelKeys[] = {
-    "format",  "format_version", "robot",  "dof",     "pose_dim",     "inn",
-    "density", "method",         "recipe", "summary", "innik_version"};
+// Every key save_model writes for every model; load_model requires them
+// all, and "inn" and "density" too unless the model is conditional.
+inline constexpr const char* kRequiredModelKeys[] = {"format", "format_version", "robot",
+                                                     "dof",    "pose_dim",       "method",
+                                                     "recipe", "summary",        "innik_version"};
 
 inline std::string layer_name(int block, int net, int layer, const char* part) {
   return "block" + std::to_string(block) + ".net" + std::to_string(net) + ".layer" +
@@ -101,8 +105,11 @@ struct TensorSpec {
   std::vector<std::int64_t> shape;
 };
 
-// Every tensor a model of this configuration holds, the conditional
-// network's aside; k: the mixture's component count (ignored for the other
+// The prior's four tensors (every model has them).
+std::vector<TensorSpec> prior_tensors(int n);
+
+// Every tensor an ex-post model of this configuration holds (the prior's
+// included); k: the mixture's component count (ignored for the other
 // kinds).
 std::vector<TensorSpec> expected_tensors(const InnConfig& config, int n, int m, DensityKind kind,
                                          int k);

@@ -21,7 +21,10 @@
 namespace innik {
 
 // Current model file format version; files of a later version are refused.
-inline constexpr int kModelFormatVersion = 1;
+// Version 2 files are conditional models without the ex-post network
+// (written as 2 so that older readers refuse them as newer); ex-post models
+// are still written as version 1.
+inline constexpr int kModelFormatVersion = 2;
 
 // The settings that regenerate a model's dataset (data/dataset.hpp): eval,
 // compare and the golden test rebuild the test split from them, so they are
@@ -36,58 +39,69 @@ struct DatasetRecipe {
 // How a model was made. method and dataset drive code (eval, compare); the
 // JSON texts are kept for people (innik never parses them to run a model).
 struct ModelProvenance {
-  std::string method = "unknown";     // "expost", "expost-literal", "bidirectional", ...
+  std::string method = "unknown";        // "expost", "expost-literal", "bidirectional", ...
   std::optional<DatasetRecipe> dataset;  // none: trained on data innik did not generate
   std::string recipe_json = "{}";        // TrainOptions and the rest, as written by train
   std::string summary_json = "{}";       // TrainSummary (per-epoch history)
 };
 
-// A trained model: robot, network, latent density and provenance. Immutable:
-// it is built whole (and checked) or not at all, has no setters and cannot
-// be assigned to, so a solver holding one never sees it change. Copies are
-// cheap and share the robot and density (both immutable).
+// A trained model: robot, joint prior, provenance and one of two seeders.
+// An ex-post model (the paper's INN 1 and INN 2) holds the INN θ -> [x, z]
+// and its latent density q(z) (or q(z | x)); a conditional model (issue 16,
+// docs/conditional.md) holds the network z = g(θ; c(x)) alone. Immutable: it
+// is built whole (and checked) or not at all, has no setters and cannot be
+// assigned to, so a solver holding one never sees it change. Copies are
+// cheap and share the robot, density and conditional network (immutable).
 class IkModel {
  public:
-  // Throws std::invalid_argument naming what is inconsistent: robot or
-  // density null, INN, prior and density sizes that do not fit the robot.
-  // conditional: set for a conditional model (issue 16, method
-  // "conditional"): seeds are θ = g⁻¹(z; c(x)), z ~ N(0, τ²I), and inn and
-  // density are then unused placeholders (an identity block and N(0, I))
-  // that the file format requires.
+  // An ex-post model. Throws std::invalid_argument naming what is
+  // inconsistent: robot or density null, INN, prior and density sizes that
+  // do not fit the robot, or no latent dimension (pose_dim >= dof).
   IkModel(std::shared_ptr<const Robot> robot, JointPrior prior, Inn<float> inn,
-          std::shared_ptr<const LatentDensity> density, ModelProvenance provenance,
-          std::shared_ptr<const ConditionalInn<float>> conditional = nullptr);
+          std::shared_ptr<const LatentDensity> density, ModelProvenance provenance);
+  // A conditional model: seeds are θ = g⁻¹(z; c(x)), z ~ N(0, τ²I). Any
+  // pose size works (Panda's full pose has 7 numbers for 7 joints). Throws
+  // std::invalid_argument when the network is null or does not fit the
+  // robot (joints, condition size) or the prior.
+  IkModel(std::shared_ptr<const Robot> robot, JointPrior prior,
+          std::shared_ptr<const ConditionalInn<float>> conditional, ModelProvenance provenance);
   IkModel(const IkModel&) = default;
   IkModel(IkModel&&) = default;
   IkModel& operator=(const IkModel&) = delete;
   IkModel& operator=(IkModel&&) = delete;
 
-  // The same model with another latent density (refit); checked likewise.
+  // The same ex-post model with another latent density (refit); checked
+  // likewise. Throws std::invalid_argument for a conditional model.
   IkModel with_density(std::shared_ptr<const LatentDensity> density,
                        ModelProvenance provenance) const;
 
   const Robot& robot() const { return *robot_; }
   const std::shared_ptr<const Robot>& shared_robot() const { return robot_; }
   const JointPrior& prior() const { return prior_; }  // where the training θ came from
-  const Inn<float>& inn() const { return inn_; }      // weights and permutations
-  const LatentDensity& density() const { return *density_; }  // ex-post q(z) (or q(z | x))
+  // The ex-post INN (weights and permutations) and its density q(z) (or
+  // q(z | x)); both throw std::logic_error for a conditional model, which
+  // has neither (check conditional() first).
+  const Inn<float>& inn() const;
+  const LatentDensity& density() const;
   const ModelProvenance& provenance() const { return provenance_; }
   const std::string& method() const { return provenance_.method; }
-  // The conditional network, or null for an ex-post / INN 1 model.
+  // The conditional network, or null for an ex-post model.
   const ConditionalInn<float>* conditional() const { return conditional_.get(); }
   const std::shared_ptr<const ConditionalInn<float>>& shared_conditional() const {
     return conditional_;
   }
 
-  int dof() const { return inn_.dim(); }
+  int dof() const { return robot_->dof(); }
   int pose_dim() const { return robot_->pose_dim(); }
-  int latent_dim() const { return dof() - pose_dim(); }
+  // The ex-post latent size dof - pose_dim, or the conditional network's
+  // width (joints plus padding).
+  int latent_dim() const;
 
  private:
   std::shared_ptr<const Robot> robot_;
   JointPrior prior_;
-  Inn<float> inn_;
-  std::shared_ptr<const LatentDensity> density_;
+  std::optional<Inn<float>> inn_;                 // none in a conditional model
+  std::shared_ptr<const LatentDensity> density_;  // null in a conditional model
   ModelProvenance provenance_;
   std::shared_ptr<const ConditionalInn<float>> conditional_;
 };

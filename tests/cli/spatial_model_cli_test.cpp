@@ -1,0 +1,102 @@
+// Learned models of spatial robots through the command line: innik train
+// --robot (conditional on Panda's full pose, ex-post on its position), innik
+// eval --robot, and the refusals of commands that need an ex-post model.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "cli_process.hpp"
+#include "innik/data/dataset.hpp"
+#include "innik/eval/spatial_errors.hpp"
+#include "innik/model/model.hpp"
+#include "innik/robot/urdf.hpp"
+
+namespace innik {
+namespace {
+
+using ::testing::HasSubstr;
+
+const std::string kPanda = std::string(INNIK_SOURCE_DIR) + "/robots/panda.urdf";
+
+std::string temp_path(const std::string& name) {
+  return ::testing::TempDir() + "/" + name + std::to_string(::getpid()) + ".innik";
+}
+
+// The JSON object printed last on stdout+stderr (progress lines come first).
+nlohmann::json last_json(const std::string& output) {
+  return nlohmann::json::parse(output.substr(output.find('{')));
+}
+
+// A few seconds of training: 2 epochs of 8000 Panda poses.
+std::string train_panda(const std::string& method, bool position_only) {
+  const std::string out = temp_path("panda-" + method + (position_only ? "-pos" : ""));
+  std::vector<std::string> args = {"train", "--robot",  kPanda, "--method", method,  "--hidden",
+                                   "32",    "--blocks", "3",    "--epochs", "2",     "--samples",
+                                   "10000", "--batch",  "200",  "--quiet",  "--out", out};
+  if (position_only) args.push_back("--position-only");
+  const Outcome r = run_innik(args);
+  EXPECT_EQ(r.status, 0) << r.output;
+  return out;
+}
+
+TEST(SpatialModelCli, ConditionalOnTheFullPoseTrainsEvaluatesAndRefines) {
+  const std::string model = train_panda("conditional", false);
+  const Outcome r = run_innik({"eval", "--model", model, "--robot", kPanda, "--poses", "20",
+                               "--samples-per-pose", "4", "--json"});
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json j = last_json(r.output);
+  EXPECT_EQ(j.at("method"), "conditional");
+  EXPECT_EQ(j.at("test_poses"), 20);
+  // The figures are the library's for the same test split and seeds.
+  const std::shared_ptr<const Robot> robot = load_urdf(kPanda);
+  const auto loaded = std::make_shared<const IkModel>(load_model(model, robot));
+  const DatasetRecipe& recipe = *loaded->provenance().dataset;
+  DatasetOptions d;
+  d.samples = recipe.samples;
+  d.validation = recipe.validation;
+  d.test = recipe.test;
+  d.seed = recipe.seed;
+  const DataSplits data = generate_dataset(*robot, loaded->prior(), d);
+  const SpatialErrorStats want =
+      spatial_seed_errors(IkSolver(loaded), data.test.pose.topRows(20), 4);
+  EXPECT_NEAR(j.at("unrefined_position_mm").at("mean").get<double>(), 1e3 * want.position.mean,
+              1e-9);
+  EXPECT_NEAR(j.at("unrefined_rotation_deg").at("p95").get<double>(),
+              want.rotation.p95 * 180 / M_PI, 1e-9);
+  EXPECT_EQ(j.at("unrefined_within_limits").get<double>(), want.within_limits);
+  // Refinement from these rough seeds (measured: 0.3 after seconds of
+  // training) converges for some within the limits.
+  EXPECT_GT(j.at("refined_success").get<double>(), 0.0);
+  // Without its URDF the model cannot be loaded: one line, naming the need.
+  expect_rejected({"eval", "--model", model}, "URDF");
+  // The latents of a conditional model are not an ex-post density's.
+  expect_rejected({"refit", "--model", model, "--density", "gaussian", "--out", temp_path("refit")},
+                  "conditional");
+  std::remove(model.c_str());
+}
+
+TEST(SpatialModelCli, ExPostNeedsLatentsAndTrainsOnThePosition) {
+  expect_rejected({"train", "--robot", kPanda, "--method", "expost", "--out", temp_path("x")},
+                  "no room for latents");
+  expect_rejected({"train", "--robot", kPanda, "--dof", "5", "--out", temp_path("x")}, "--dof");
+  expect_rejected({"train", "--position-only", "--out", temp_path("x")}, "--robot");
+  const std::string model = train_panda("expost", true);
+  const Outcome r = run_innik({"eval", "--model", model, "--robot", kPanda, "--position-only",
+                               "--poses", "10", "--samples-per-pose", "2", "--json"});
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json j = last_json(r.output);
+  EXPECT_TRUE(j.at("unrefined_rotation_deg").is_null());
+  EXPECT_GT(j.at("unrefined_position_mm").at("mean").get<double>(), 0.0);
+  // The same model with the full-pose task is another robot.
+  expect_rejected({"eval", "--model", model, "--robot", kPanda}, "another URDF");
+  std::remove(model.c_str());
+}
+
+}  // namespace
+}  // namespace innik
