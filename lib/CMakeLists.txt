@@ -54,7 +54,11 @@ add_library(innik
   src/train/nlopt_optimizer.cpp
   src/train/optim.cpp
   src/train/reconstruction.cpp
+  src/train/checkpoint.cpp
   src/train/train.cpp
+  src/train/train_objective.cpp
+  src/train/train_options.cpp
+  src/train/train_summary.cpp
 )
 add_library(innik::innik ALIAS innik)
 target_compile_features(innik PUBLIC cxx_std_17)
