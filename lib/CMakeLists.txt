@@ -9,6 +9,7 @@ add_library(innik
   src/data/resample.cpp
   src/density/density.cpp
   src/density/gaussian_mixture.cpp
+  src/density/mixture_em.cpp
   src/density/mmd.cpp
   src/eval/bench_ik.cpp
   src/eval/metrics.cpp
