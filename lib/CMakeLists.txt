@@ -39,6 +39,7 @@ add_library(innik
   src/solve/bounded_lm.cpp
   src/solve/newton.cpp
   src/solve/refine.cpp
+  src/solve/refine_backends.cpp
   src/solve/restarts.cpp
   src/solve/bounded_lm_ik.cpp
   src/solve/slsqp_ik.cpp
