@@ -12,6 +12,10 @@ add_executable(innik_cli
   cmd_solve.cpp
   cmd_reproduce.cpp
   cmd_plot.cpp
+  plot_common.cpp
+  plot_latents.cpp
+  plot_solutions.cpp
+  plot_training.cpp
   svg.cpp
   cmd_refit.cpp
   cmd_ablate.cpp
