@@ -64,6 +64,78 @@ nlohmann::ordered_json row_json(const Row& r) {
           {"posterior_mmd", s.posterior_mmd}};
 }
 
+// The comparison as JSON, with the posterior's protocol and the columns' definitions.
+void print_json(const CompareArgs& a, const std::vector<Row>& rows, Eigen::Index poses,
+                const ReferencePosteriorOptions& ro, std::int64_t defined) {
+  nlohmann::ordered_json j_rows = nlohmann::ordered_json::array();
+  for (const Row& r : rows) j_rows.push_back(row_json(r));
+  const nlohmann::ordered_json j = {
+      {"model", a.model},
+      {"poses", poses},
+      {"k", a.k},
+      {"rows", j_rows},
+      {"posterior",
+       {{"radius", ro.radius},
+        {"reference_samples", ro.samples},
+        {"max_per_target", ro.max_per_target},
+        {"min_per_target", kMinReferenceSamples},
+        {"targets_defined", defined},
+        {"estimator", "unbiased"},
+        {"kernel", "inverse multiquadric, sum over h^2 of h^2 / (h^2 + |a - b|^2)"},
+        {"widths_sq", kPosteriorMmdWidths},
+        {"angles", "wrapped to (-pi, pi]"}}},
+      {"definitions",
+       {{"success", "fraction of solutions with error <= 1e-6 (success_1e9: <= 1e-9)"},
+        {"rmse", "sqrt(mean error^2) over all solutions (Euclidean; unrefined for inn)"},
+        {"median_us", "median wall time of one solve(pose, k), microseconds"},
+        {"diversity", "mean pairwise wrapped joint-space distance of a pose's k solutions"},
+        {"nn_diversity", "mean wrapped distance to the nearest other solution"}}}};
+  std::cout << j.dump(2) << "\n";
+}
+
+void print_csv(const std::vector<Row>& rows) {
+  std::cout << "solver,success,success_1e9,rmse,median_us,p99_us,diversity,nn_diversity,"
+               "posterior_mmd\n";
+  for (const Row& r : rows) {
+    const SolutionReport& s = r.report;
+    std::cout << r.solver << ',' << csv_number(s.success.solution_rate) << ','
+              << csv_number(s.success_strict.solution_rate) << ',' << csv_number(s.rmse) << ','
+              << csv_number(s.times.per_pose.median_us) << ','
+              << csv_number(s.times.per_pose.p99_us) << ',' << csv_number(s.diversity.mean_pairwise)
+              << ',' << csv_number(s.diversity.mean_nearest) << ',' << csv_number(s.posterior_mmd)
+              << '\n';
+  }
+}
+
+// The table for people, under the model's and the protocol's description.
+void print_text(const CompareArgs& a, const IkModel& model, Eigen::Index poses,
+                const ReferencePosteriorOptions& ro, std::int64_t defined,
+                const std::vector<Row>& rows) {
+  std::printf("model      %s (%s, %d DOF, robot %s)\n", a.model.c_str(), model.method().c_str(),
+              model.dof(), model.robot().id().c_str());
+  std::printf("protocol   first %lld test poses x k = %d solutions each, seed %llu\n",
+              static_cast<long long>(poses), a.k, static_cast<unsigned long long>(a.seed));
+  std::printf(
+      "posterior  %lld prior draws, radius %g, <= %lld kept per target, defined on "
+      "%lld of %lld poses (>= %d samples); unbiased MMD^2, IMQ h^2 = {0.05, 0.2, 0.9}, "
+      "angles wrapped to (-pi, pi]\n",
+      static_cast<long long>(ro.samples), ro.radius, static_cast<long long>(ro.max_per_target),
+      static_cast<long long>(defined), static_cast<long long>(poses), kMinReferenceSamples);
+  std::printf("%-15s %8s %8s %10s %10s %10s %9s %9s %9s\n", "solver", "success", "<=1e-9", "rmse",
+              "median_us", "p99_us", "diversity", "nn_div", "post_mmd");
+  for (const Row& r : rows) {
+    const SolutionReport& s = r.report;
+    std::printf("%-15s %8.4f %8.4f %10.3e %10.1f %10.1f %9.4f %9.4f %9.4f\n", r.solver.c_str(),
+                s.success.solution_rate, s.success_strict.solution_rate, s.rmse,
+                s.times.per_pose.median_us, s.times.per_pose.p99_us, s.diversity.mean_pairwise,
+                s.diversity.mean_nearest, s.posterior_mmd);
+  }
+  std::printf(
+      "success: fraction of solutions with error <= 1e-6; rmse: sqrt(mean error^2) "
+      "(Euclidean; unrefined for inn); times per solve(pose, k); diversity: mean "
+      "pairwise wrapped joint distance (rad), nn_div: to the nearest other solution\n");
+}
+
 void run_compare(const CompareArgs& a) {
   auto model = std::make_shared<const IkModel>(load_model(a.model));
   DataSplits data = dataset_of(*model);
@@ -125,70 +197,12 @@ void run_compare(const CompareArgs& a) {
     }
   }
   if (a.json) {
-    nlohmann::ordered_json j_rows = nlohmann::ordered_json::array();
-    for (const Row& r : rows) j_rows.push_back(row_json(r));
-    const nlohmann::ordered_json j = {
-        {"model", a.model},
-        {"poses", poses.rows()},
-        {"k", a.k},
-        {"rows", j_rows},
-        {"posterior",
-         {{"radius", ro.radius},
-          {"reference_samples", ro.samples},
-          {"max_per_target", ro.max_per_target},
-          {"min_per_target", kMinReferenceSamples},
-          {"targets_defined", defined},
-          {"estimator", "unbiased"},
-          {"kernel", "inverse multiquadric, sum over h^2 of h^2 / (h^2 + |a - b|^2)"},
-          {"widths_sq", kPosteriorMmdWidths},
-          {"angles", "wrapped to (-pi, pi]"}}},
-        {"definitions",
-         {{"success", "fraction of solutions with error <= 1e-6 (success_1e9: <= 1e-9)"},
-          {"rmse", "sqrt(mean error^2) over all solutions (Euclidean; unrefined for inn)"},
-          {"median_us", "median wall time of one solve(pose, k), microseconds"},
-          {"diversity", "mean pairwise wrapped joint-space distance of a pose's k solutions"},
-          {"nn_diversity", "mean wrapped distance to the nearest other solution"}}}};
-    std::cout << j.dump(2) << "\n";
-    return;
+    print_json(a, rows, poses.rows(), ro, defined);
+  } else if (a.csv) {
+    print_csv(rows);
+  } else {
+    print_text(a, *model, poses.rows(), ro, defined, rows);
   }
-  if (a.csv) {
-    std::cout << "solver,success,success_1e9,rmse,median_us,p99_us,diversity,nn_diversity,"
-                 "posterior_mmd\n";
-    for (const Row& r : rows) {
-      const SolutionReport& s = r.report;
-      std::cout << r.solver << ',' << csv_number(s.success.solution_rate) << ','
-                << csv_number(s.success_strict.solution_rate) << ',' << csv_number(s.rmse) << ','
-                << csv_number(s.times.per_pose.median_us) << ','
-                << csv_number(s.times.per_pose.p99_us) << ','
-                << csv_number(s.diversity.mean_pairwise) << ','
-                << csv_number(s.diversity.mean_nearest) << ',' << csv_number(s.posterior_mmd)
-                << '\n';
-    }
-    return;
-  }
-  std::printf("model      %s (%s, %d DOF, robot %s)\n", a.model.c_str(), model->method().c_str(),
-              model->dof(), model->robot().id().c_str());
-  std::printf("protocol   first %lld test poses x k = %d solutions each, seed %llu\n",
-              static_cast<long long>(poses.rows()), a.k, static_cast<unsigned long long>(a.seed));
-  std::printf(
-      "posterior  %lld prior draws, radius %g, <= %lld kept per target, defined on "
-      "%lld of %lld poses (>= %d samples); unbiased MMD^2, IMQ h^2 = {0.05, 0.2, 0.9}, "
-      "angles wrapped to (-pi, pi]\n",
-      static_cast<long long>(ro.samples), ro.radius, static_cast<long long>(ro.max_per_target),
-      static_cast<long long>(defined), static_cast<long long>(poses.rows()), kMinReferenceSamples);
-  std::printf("%-15s %8s %8s %10s %10s %10s %9s %9s %9s\n", "solver", "success", "<=1e-9", "rmse",
-              "median_us", "p99_us", "diversity", "nn_div", "post_mmd");
-  for (const Row& r : rows) {
-    const SolutionReport& s = r.report;
-    std::printf("%-15s %8.4f %8.4f %10.3e %10.1f %10.1f %9.4f %9.4f %9.4f\n", r.solver.c_str(),
-                s.success.solution_rate, s.success_strict.solution_rate, s.rmse,
-                s.times.per_pose.median_us, s.times.per_pose.p99_us, s.diversity.mean_pairwise,
-                s.diversity.mean_nearest, s.posterior_mmd);
-  }
-  std::printf(
-      "success: fraction of solutions with error <= 1e-6; rmse: sqrt(mean error^2) "
-      "(Euclidean; unrefined for inn); times per solve(pose, k); diversity: mean "
-      "pairwise wrapped joint distance (rad), nn_div: to the nearest other solution\n");
 }
 
 }  // namespace
