@@ -40,6 +40,37 @@ nlohmann::json stats_json(const IkErrorStats& s) {
           {"count", s.count}};
 }
 
+// The report as JSON; rmse_expost < 0: not measured.
+void print_eval_json(const EvalArgs& a, const IkModel& model, const EvalReport& r,
+                     double rmse_expost) {
+  nlohmann::json j = {
+      {"model", a.model},
+      {"dof", model.dof()},
+      {"method", model.method()},
+      {"density", r.density},
+      {"test_poses", r.test_poses},
+      {"samples_per_pose", r.samples_per_pose},
+      {"rmse_definition",
+       "Euclidean: sqrt(mean ||fk(theta_hat) - x||^2); "
+       "rmse_coordinate = rmse / sqrt(pose_dim)"},
+      {"rmse", r.own_density.rmse},
+      {"rmse_coordinate", r.own_density.rmse_coordinate},
+      {"rmse_per_coordinate", to_json(r.own_density.rmse_per_coordinate)},
+      {"median", r.own_density.median},
+      {"p95", r.own_density.p95},
+      {"rmse_standard_normal", r.standard_normal.rmse},
+      {"rmse_oracle_z", r.oracle_z.rmse},
+      {"own_density", stats_json(r.own_density)},
+      {"standard_normal", stats_json(r.standard_normal)},
+      {"oracle_z", stats_json(r.oracle_z)},
+      {"forward_rmse", r.forward_rmse},
+      {"rmse_expost_gaussian", rmse_expost >= 0 ? nlohmann::json(rmse_expost) : nlohmann::json()},
+      {"latent_mean", to_json(r.latent_mean)},
+      {"latent_std", to_json(r.latent_std)},
+  };
+  std::cout << j.dump(2) << "\n";
+}
+
 void run_eval(const EvalArgs& a) {
   const IkModel loaded = load_model(a.model);
   const DatasetOptions d = dataset_options_of(loaded);
@@ -64,9 +95,9 @@ void run_eval(const EvalArgs& a) {
   const IkModel model =
       a.refit.empty()
           ? loaded
-          : loaded.with_density(
-                fit_expost_density(density_spec_from_cli(a.refit, a.seed), loaded.inn(), data.train),
-                loaded.provenance());
+          : loaded.with_density(fit_expost_density(density_spec_from_cli(a.refit, a.seed),
+                                                   loaded.inn(), data.train),
+                                loaded.provenance());
   EvalOptions o;
   o.samples_per_pose = a.samples_per_pose;
   o.max_poses = a.poses;
@@ -85,35 +116,7 @@ void run_eval(const EvalArgs& a) {
         fit_expost_density(DensityKind::kGaussian, model.inn(), data.train), model.provenance());
     rmse_expost = evaluate_model(refit, data.test, o).own_density.rmse;
   }
-  if (a.json) {
-    nlohmann::json j = {
-        {"model", a.model},
-        {"dof", model.dof()},
-        {"method", model.method()},
-        {"density", r.density},
-        {"test_poses", r.test_poses},
-        {"samples_per_pose", r.samples_per_pose},
-        {"rmse_definition",
-         "Euclidean: sqrt(mean ||fk(theta_hat) - x||^2); "
-         "rmse_coordinate = rmse / sqrt(pose_dim)"},
-        {"rmse", r.own_density.rmse},
-        {"rmse_coordinate", r.own_density.rmse_coordinate},
-        {"rmse_per_coordinate", to_json(r.own_density.rmse_per_coordinate)},
-        {"median", r.own_density.median},
-        {"p95", r.own_density.p95},
-        {"rmse_standard_normal", r.standard_normal.rmse},
-        {"rmse_oracle_z", r.oracle_z.rmse},
-        {"own_density", stats_json(r.own_density)},
-        {"standard_normal", stats_json(r.standard_normal)},
-        {"oracle_z", stats_json(r.oracle_z)},
-        {"forward_rmse", r.forward_rmse},
-        {"rmse_expost_gaussian", rmse_expost >= 0 ? nlohmann::json(rmse_expost) : nlohmann::json()},
-        {"latent_mean", to_json(r.latent_mean)},
-        {"latent_std", to_json(r.latent_std)},
-    };
-    std::cout << j.dump(2) << "\n";
-    return;
-  }
+  if (a.json) return print_eval_json(a, model, r, rmse_expost);
   std::printf("model        %s (%s, %d DOF, density %s)\n", a.model.c_str(), model.method().c_str(),
               model.dof(), r.density.c_str());
   std::printf(
