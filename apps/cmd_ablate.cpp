@@ -59,15 +59,69 @@ std::vector<std::string> split(const std::string& text) {
   return out;
 }
 
-void run_ablate(const AblateArgs& a) {
+// --dof: a comma-separated list of integers.
+std::vector<int> parse_dofs(const std::string& text) {
   std::vector<int> dofs;
-  for (const std::string& d : split(a.dofs)) {
+  for (const std::string& d : split(text)) {
     try {
       dofs.push_back(std::stoi(d));
     } catch (const std::exception&) {
       throw std::invalid_argument("--dof: '" + d + "' is not an integer");
     }
   }
+  return dofs;
+}
+
+void print_json(const AblateArgs& a, const std::vector<Cell>& cells) {
+  nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+  for (const Cell& c : cells) {
+    rows.push_back({{"dof", c.dof},
+                    {"inn", c.inn},
+                    {"model", c.model_file},
+                    {"density", c.density},
+                    {"components", c.components},
+                    {"fit_seconds", c.fit_seconds},
+                    {"rmse", c.rmse},
+                    {"posterior_mmd", c.posterior_mmd},
+                    {"diversity_unrefined", c.diversity_unrefined},
+                    {"success", c.success},
+                    {"diversity", c.diversity}});
+  }
+  const nlohmann::ordered_json j = {{"poses", a.poses},
+                                    {"k", a.k},
+                                    {"seed", a.seed},
+                                    {"fit_samples", a.fit_samples},
+                                    {"reference_samples", a.reference_samples},
+                                    {"rows", rows}};
+  std::cout << j.dump(2) << "\n";
+}
+
+// The Markdown table under a line on the protocol.
+void print_table(const AblateArgs& a, const std::vector<Cell>& cells) {
+  const std::string fitted =
+      a.fit_samples > 0 ? "every density fitted on the first " + std::to_string(a.fit_samples) +
+                              " training latents"
+                        : "Gaussians fitted on all training latents, mixtures on the first " +
+                              std::to_string(kMixtureSamples);
+  std::printf(
+      "first %lld test poses x k = %d, seed %llu; %s, K by BIC over 1..10 unless "
+      "given; reference posterior %lld prior draws, radius %g\n\n",
+      static_cast<long long>(a.poses), a.k, static_cast<unsigned long long>(a.seed), fitted.c_str(),
+      static_cast<long long>(a.reference_samples), ReferencePosteriorOptions{}.radius);
+  std::printf(
+      "| DOF | INN | density | K | unrefined RMSE | posterior MMD | diversity (seeds) "
+      "| success (refined) | diversity (refined) |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  for (const Cell& c : cells) {
+    const std::string k = c.components > 0 ? std::to_string(c.components) : "";
+    std::printf("| %d | %s | %s | %s | %.4f | %.4f | %.3f | %.4f | %.3f |\n", c.dof, c.inn.c_str(),
+                c.density.c_str(), k.c_str(), c.rmse, c.posterior_mmd, c.diversity_unrefined,
+                c.success, c.diversity);
+  }
+}
+
+void run_ablate(const AblateArgs& a) {
+  const std::vector<int> dofs = parse_dofs(a.dofs);
   std::vector<std::string> densities = split(a.densities);
   if (dofs.empty()) throw std::invalid_argument("--dof: no DOF given");
   if (densities.empty()) throw std::invalid_argument("--densities: none given");
@@ -99,8 +153,8 @@ void run_ablate(const AblateArgs& a) {
         const ExPostDensitySpec spec = density_spec_from_cli(name, a.seed, a.fit_samples);
         const auto start = std::chrono::steady_clock::now();
         ExPostFitReport fit;
-        const auto model = std::make_shared<const IkModel>(
-            base.with_density(fit_expost_density(spec, base.inn(), data.train, &fit), base.provenance()));
+        const auto model = std::make_shared<const IkModel>(base.with_density(
+            fit_expost_density(spec, base.inn(), data.train, &fit), base.provenance()));
         Cell c;
         c.dof = dof;
         c.inn = inn_name;
@@ -139,48 +193,9 @@ void run_ablate(const AblateArgs& a) {
   }
 
   if (a.json) {
-    nlohmann::ordered_json rows = nlohmann::ordered_json::array();
-    for (const Cell& c : cells) {
-      rows.push_back({{"dof", c.dof},
-                      {"inn", c.inn},
-                      {"model", c.model_file},
-                      {"density", c.density},
-                      {"components", c.components},
-                      {"fit_seconds", c.fit_seconds},
-                      {"rmse", c.rmse},
-                      {"posterior_mmd", c.posterior_mmd},
-                      {"diversity_unrefined", c.diversity_unrefined},
-                      {"success", c.success},
-                      {"diversity", c.diversity}});
-    }
-    const nlohmann::ordered_json j = {{"poses", a.poses},
-                                      {"k", a.k},
-                                      {"seed", a.seed},
-                                      {"fit_samples", a.fit_samples},
-                                      {"reference_samples", a.reference_samples},
-                                      {"rows", rows}};
-    std::cout << j.dump(2) << "\n";
-    return;
-  }
-  const std::string fitted =
-      a.fit_samples > 0 ? "every density fitted on the first " + std::to_string(a.fit_samples) +
-                              " training latents"
-                        : "Gaussians fitted on all training latents, mixtures on the first " +
-                              std::to_string(kMixtureSamples);
-  std::printf(
-      "first %lld test poses x k = %d, seed %llu; %s, K by BIC over 1..10 unless "
-      "given; reference posterior %lld prior draws, radius %g\n\n",
-      static_cast<long long>(a.poses), a.k, static_cast<unsigned long long>(a.seed), fitted.c_str(),
-      static_cast<long long>(a.reference_samples), ReferencePosteriorOptions{}.radius);
-  std::printf(
-      "| DOF | INN | density | K | unrefined RMSE | posterior MMD | diversity (seeds) "
-      "| success (refined) | diversity (refined) |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|\n");
-  for (const Cell& c : cells) {
-    const std::string k = c.components > 0 ? std::to_string(c.components) : "";
-    std::printf("| %d | %s | %s | %s | %.4f | %.4f | %.3f | %.4f | %.3f |\n", c.dof, c.inn.c_str(),
-                c.density.c_str(), k.c_str(), c.rmse, c.posterior_mmd, c.diversity_unrefined,
-                c.success, c.diversity);
+    print_json(a, cells);
+  } else {
+    print_table(a, cells);
   }
 }
 
