@@ -53,6 +53,72 @@ TrainArgs recipe(const std::string& method, int dof, bool quick, const std::stri
   return t;
 }
 
+void print_json(const ReproduceArgs& a, const std::vector<Cell>& cells, double seconds) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const Cell& c : cells) {
+    rows.push_back({{"dof", c.dof},
+                    {"method", c.method},
+                    {"model", c.path},
+                    {"density", c.eval.density},
+                    {"paper_rmse", paper_rmse(c.dof, c.method == "bidirectional")},
+                    {"rmse", c.eval.own_density.rmse},
+                    {"rmse_coordinate", c.eval.own_density.rmse_coordinate},
+                    {"median", c.eval.own_density.median},
+                    {"p95", c.eval.own_density.p95},
+                    {"test_poses", c.eval.test_poses},
+                    {"samples_per_pose", c.eval.samples_per_pose},
+                    {"trained_now", c.trained_now},
+                    {"budget", c.budget}});
+  }
+  std::cout << nlohmann::json{{"quick", a.quick},
+                              {"rmse_definition",
+                               "rmse: Euclidean sqrt(mean ||fk(theta_hat) - x||^2); "
+                               "rmse_coordinate: rmse / sqrt(2)"},
+                              {"rows", rows},
+                              {"seconds", seconds}}
+                   .dump(2)
+            << "\n";
+}
+
+// Table 1 beside the paper's figures, then each model's training budget.
+void print_table(const ReproduceArgs& a, const std::vector<Cell>& cells, double seconds) {
+  auto cell = [&cells](const std::string& method, int dof) -> const Cell& {
+    for (const Cell& c : cells) {
+      if (c.method == method && c.dof == dof) return c;
+    }
+    throw std::logic_error("missing cell");
+  };
+  std::printf(
+      "Table 1 of the paper, reproduced%s: unrefined IK RMSE, %lld test poses x %d "
+      "latent samples\n",
+      a.quick ? " (--quick: small nets, 2^16 samples; not comparable)" : "",
+      static_cast<long long>(cells[0].eval.test_poses), cells[0].eval.samples_per_pose);
+  std::printf(
+      "RMSE: Euclidean sqrt(mean |fk - x|^2) / per coordinate (Euclidean / sqrt 2). "
+      "INN 1 samples z ~ N(0, I), INN 2 z ~ ex-post Gaussian.\n\n");
+  std::printf("%-4s | %-6s %-17s | %-6s %-17s %-17s\n", "DOF", "paper", "INN 1 (ours)", "paper",
+              "INN 2 literal", "INN 2 (expost)");
+  for (int dof : {4, 5, 6}) {
+    auto fmt = [](const Cell& c) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.3f / %.3f", c.eval.own_density.rmse,
+                    c.eval.own_density.rmse_coordinate);
+      return std::string(buf);
+    };
+    std::printf("%-4d | %-6.2f %-17s | %-6.2f %-17s %-17s\n", dof, paper_rmse(dof, true),
+                fmt(cell("bidirectional", dof)).c_str(), paper_rmse(dof, false),
+                fmt(cell("expost-literal", dof)).c_str(), fmt(cell("expost", dof)).c_str());
+  }
+  std::printf("\ntraining budget (per model):\n");
+  for (const Cell& c : cells) {
+    std::printf("  %-45s %s, %d wide x %d blocks, %.2fM samples, %.0f s%s\n", c.path.c_str(),
+                c.method.c_str(), c.budget["hidden"].get<int>(), c.budget["blocks"].get<int>(),
+                c.budget["samples_seen"].get<double>() / 1e6,
+                c.budget["train_seconds"].get<double>(), c.trained_now ? " (trained now)" : "");
+  }
+  std::printf("wall time %.0f s\n", seconds);
+}
+
 void run_reproduce(const ReproduceArgs& a) {
   namespace fs = std::filesystem;
   std::string dir = a.models;
@@ -111,68 +177,11 @@ void run_reproduce(const ReproduceArgs& a) {
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  auto cell = [&](const std::string& method, int dof) -> const Cell& {
-    for (const Cell& c : cells) {
-      if (c.method == method && c.dof == dof) return c;
-    }
-    throw std::logic_error("missing cell");
-  };
   if (a.json) {
-    nlohmann::json rows = nlohmann::json::array();
-    for (const Cell& c : cells) {
-      rows.push_back({{"dof", c.dof},
-                      {"method", c.method},
-                      {"model", c.path},
-                      {"density", c.eval.density},
-                      {"paper_rmse", paper_rmse(c.dof, c.method == "bidirectional")},
-                      {"rmse", c.eval.own_density.rmse},
-                      {"rmse_coordinate", c.eval.own_density.rmse_coordinate},
-                      {"median", c.eval.own_density.median},
-                      {"p95", c.eval.own_density.p95},
-                      {"test_poses", c.eval.test_poses},
-                      {"samples_per_pose", c.eval.samples_per_pose},
-                      {"trained_now", c.trained_now},
-                      {"budget", c.budget}});
-    }
-    std::cout << nlohmann::json{{"quick", a.quick},
-                                {"rmse_definition",
-                                 "rmse: Euclidean sqrt(mean ||fk(theta_hat) - x||^2); "
-                                 "rmse_coordinate: rmse / sqrt(2)"},
-                                {"rows", rows},
-                                {"seconds", seconds}}
-                     .dump(2)
-              << "\n";
-    return;
+    print_json(a, cells, seconds);
+  } else {
+    print_table(a, cells, seconds);
   }
-  std::printf(
-      "Table 1 of the paper, reproduced%s: unrefined IK RMSE, %lld test poses x %d "
-      "latent samples\n",
-      a.quick ? " (--quick: small nets, 2^16 samples; not comparable)" : "",
-      static_cast<long long>(cells[0].eval.test_poses), cells[0].eval.samples_per_pose);
-  std::printf(
-      "RMSE: Euclidean sqrt(mean |fk - x|^2) / per coordinate (Euclidean / sqrt 2). "
-      "INN 1 samples z ~ N(0, I), INN 2 z ~ ex-post Gaussian.\n\n");
-  std::printf("%-4s | %-6s %-17s | %-6s %-17s %-17s\n", "DOF", "paper", "INN 1 (ours)", "paper",
-              "INN 2 literal", "INN 2 (expost)");
-  for (int dof : {4, 5, 6}) {
-    auto fmt = [](const Cell& c) {
-      char buf[64];
-      std::snprintf(buf, sizeof buf, "%.3f / %.3f", c.eval.own_density.rmse,
-                    c.eval.own_density.rmse_coordinate);
-      return std::string(buf);
-    };
-    std::printf("%-4d | %-6.2f %-17s | %-6.2f %-17s %-17s\n", dof, paper_rmse(dof, true),
-                fmt(cell("bidirectional", dof)).c_str(), paper_rmse(dof, false),
-                fmt(cell("expost-literal", dof)).c_str(), fmt(cell("expost", dof)).c_str());
-  }
-  std::printf("\ntraining budget (per model):\n");
-  for (const Cell& c : cells) {
-    std::printf("  %-45s %s, %d wide x %d blocks, %.2fM samples, %.0f s%s\n", c.path.c_str(),
-                c.method.c_str(), c.budget["hidden"].get<int>(), c.budget["blocks"].get<int>(),
-                c.budget["samples_seen"].get<double>() / 1e6,
-                c.budget["train_seconds"].get<double>(), c.trained_now ? " (trained now)" : "");
-  }
-  std::printf("wall time %.0f s\n", seconds);
 }
 
 }  // namespace
