@@ -37,6 +37,7 @@ void evaluate(const LeastSquares& problem, const VecN& theta, Point* p) {
 
 }  // namespace
 
+// Over 80 lines: one Levenberg–Marquardt loop; step, trust and stop rules share its state.
 BoundedLmResult bounded_lm(const LeastSquares& problem, const double* lower, const double* upper,
                            const BoundedLmOptions& options, double* theta_io) {
   const int m = problem.num_residuals(), n = problem.num_parameters();

@@ -51,6 +51,7 @@ double mmd_ramp(std::int64_t step, std::int64_t ramp_steps) {
   return std::pow(0.004, left);
 }
 
+// Over 80 lines: the four loss terms and their backward pass in one pass over the batch.
 template <typename T>
 BidirectionalParts bidirectional_loss(const Inn<T>& inn, const ConstRowMatRef<T>& theta,
                                       const ConstRowMatRef<T>& pose, const ConstRowMatRef<T>& noise,
@@ -134,9 +135,9 @@ BidirectionalParts bidirectional_loss(const Inn<T>& inn, const ConstRowMatRef<T>
   // L_rec: g⁻¹([x, ⌊g_z(θ)⌋]) against θ. Reuses the inverse workspace, whose
   // L_x contents have been consumed above.
   if (options.w_reconstruction != 0.0) {
-    parts.reconstruction = reconstruction_loss<T>(inn, theta, pose, ws.out.rightCols(d),
-                                                  options.w_reconstruction, false, ws.inverse,
-                                                  ws.rec, grad);
+    parts.reconstruction =
+        reconstruction_loss<T>(inn, theta, pose, ws.out.rightCols(d), options.w_reconstruction,
+                               false, ws.inverse, ws.rec, grad);
   }
 
   parts.total = options.w_forward * parts.forward + s_latent * parts.latent +

@@ -4,6 +4,7 @@
 
 namespace innik {
 
+// Over 80 lines: the loss terms and their backward pass in one pass over the batch.
 template <typename T>
 LossParts expost_loss(const Inn<T>& inn, const ConstRowMatRef<T>& theta,
                       const ConstRowMatRef<T>& pose, const ExPostLossWeights& w,
@@ -42,8 +43,8 @@ LossParts expost_loss(const Inn<T>& inn, const ConstRowMatRef<T>& theta,
     ws.d_out.rightCols(d) = T(2 * w.latent) * inv_b * ws.out.rightCols(d);
   }
   if (w.reconstruction != 0.0) {
-    parts.reconstruction = reconstruction_loss<T>(inn, theta, pose, ws.out.rightCols(d),
-                                                  w.reconstruction, true, ws.inverse, ws.recon, grad);
+    parts.reconstruction = reconstruction_loss<T>(
+        inn, theta, pose, ws.out.rightCols(d), w.reconstruction, true, ws.inverse, ws.recon, grad);
     if (grad) ws.d_out.rightCols(d) += ws.recon.d_in.rightCols(d);
   }
   if (want_ld) {

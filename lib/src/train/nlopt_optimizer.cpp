@@ -199,6 +199,7 @@ bool NloptOptions::is_valid(std::string* why) const {
   return false;
 }
 
+// Over 80 lines: one NLopt run: its setup, the call and the mapping of what it returned.
 template <typename T>
 NloptRunResult run_nlopt(NloptObjective<T>& objective, const NloptOptions& o, double max_seconds,
                          const std::atomic<bool>* stop) {
