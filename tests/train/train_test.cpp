@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "core/safetensors.hpp"
+#include "expect_invalid.hpp"
 #include "innik/core/file_error.hpp"
 #include "innik/data/dataset.hpp"
 #include "train_fixtures.hpp"
@@ -26,6 +27,7 @@ namespace innik {
 namespace {
 
 using innik::testing::data;
+using innik::testing::expect_invalid;
 using innik::testing::expect_same_history;
 using innik::testing::kTrainSize;
 using innik::testing::robot;
@@ -353,7 +355,7 @@ class BlockGradientDescent final : public Optimizer {
 
 TEST(Train, DrivesAnyOptimizerThroughTheInterface) {
   Inn<float> inn(tiny_config());
-  TrainOptions o = tiny_options(1);
+  TrainOptions o = tiny_options(3);  // the epochs of the phases below
   TempFile ckpt("custom");
   o.checkpoint_path = ckpt.path();
   auto gd = std::make_shared<BlockGradientDescent>(0.05);
@@ -383,6 +385,51 @@ TEST(Train, DrivesAnyOptimizerThroughTheInterface) {
   EXPECT_TRUE(same_bits(other.params(), before));
   EXPECT_THROW(train(other, robot(), data(), o, {}), std::invalid_argument);
   EXPECT_THROW(train(other, robot(), data(), o, {{gd, 0}}), std::invalid_argument);
+}
+
+// The run records options.optimizer, epochs and nlopt_rounds (checkpoint,
+// model recipe), so train() with phases refuses options that do not describe
+// them, before any step, instead of recording settings that never ran.
+TEST(Train, PhasesMustBeTheOptionsThePlanRecords) {
+  Inn<float> inn(tiny_config());
+  const Vec<float> before = inn.params();
+  const TrainOptions o = tiny_options(1);
+  auto adam = [&] {
+    return std::make_shared<AdamOptimizer>(inn.num_params(), o.adam, o.schedule, o.batch, 80);
+  };
+  auto nlopt = [&] { return std::make_shared<NloptOptimizer>(o.nlopt, inn.num_params(), o.batch); };
+  expect_invalid([&] { train(inn, robot(), data(), o, {{adam(), 2}}); }, "epochs: 1");
+  TrainOptions nlopt_only = o;
+  nlopt_only.optimizer = TrainOptimizer::kNlopt;
+  expect_invalid(
+      [&] {
+        train(inn, robot(), data(), nlopt_only, {{adam(), 1}});
+      },
+      "optimizer: nlopt");
+  TrainOptions polish = o;
+  polish.optimizer = TrainOptimizer::kAdamThenNlopt;
+  polish.nlopt_rounds = 5;
+  expect_invalid(
+      [&] {
+        train(inn, robot(), data(), polish, {{adam(), 1}, {nlopt(), 2}});
+      },
+      "nlopt_rounds: 5");
+  expect_invalid(
+      [&] {
+        train(inn, robot(), data(), o, {{adam(), 1}, {nlopt(), 1}});
+      },
+      "optimizer: adam");
+  polish.nlopt_rounds = 1;
+  expect_invalid(
+      [&] {
+        train(inn, robot(), data(), polish, {{nlopt(), 1}, {adam(), 1}});
+      },
+      "optimizer");
+  EXPECT_TRUE(same_bits(inn.params(), before));
+  // Options that describe the phases run them.
+  const TrainSummary s = train(inn, robot(), data(), o, {{adam(), 1}});
+  EXPECT_EQ(s.termination, TrainTermination::kEpochsDone) << s.message;
+  EXPECT_EQ(s.history.size(), 1u);
 }
 
 TEST(Train, ATimeBudgetReportsThePartialEpoch) {

@@ -40,6 +40,42 @@ class EigenThreads {
   int saved_;
 };
 
+// The phases are the run's plan, and the run records options.optimizer,
+// epochs and nlopt_rounds (checkpoint, model recipe): they must describe the
+// phases, NLopt phases being the NLopt rounds and the others the epochs.
+void check_plan(const TrainOptions& options, const std::vector<OptimizerPhase>& phases) {
+  int rounds = 0, epochs = 0;
+  bool nlopt_first = false;
+  for (const auto& ph : phases) {
+    if (dynamic_cast<const NloptOptimizer*>(ph.optimizer.get())) {
+      rounds += ph.epochs;
+    } else {
+      nlopt_first = nlopt_first || rounds > 0;
+      epochs += ph.epochs;
+    }
+  }
+  const TrainOptimizer plan = rounds == 0   ? TrainOptimizer::kAdam
+                              : epochs == 0 ? TrainOptimizer::kNlopt
+                                            : TrainOptimizer::kAdamThenNlopt;
+  if (nlopt_first || options.optimizer != plan) {
+    throw std::invalid_argument(
+        std::string("optimizer: ") + train_optimizer_name(options.optimizer) +
+        ", but the phases are " + phase_names(phases) +
+        (nlopt_first ? " (NLopt before other optimisers: no optimizer setting names that)"
+                     : " (" + std::string(train_optimizer_name(plan)) + ")"));
+  }
+  if (epochs > 0 && options.epochs != epochs) {
+    throw std::invalid_argument("epochs: " + std::to_string(options.epochs) +
+                                ", but the phases other than NLopt run " + std::to_string(epochs) +
+                                " epochs: " + phase_names(phases));
+  }
+  if (rounds > 0 && options.nlopt_rounds != rounds) {
+    throw std::invalid_argument("nlopt_rounds: " + std::to_string(options.nlopt_rounds) +
+                                ", but the NLopt phases run " + std::to_string(rounds) +
+                                " rounds: " + phase_names(phases));
+  }
+}
+
 // The arguments' checks; returns the phases' total epochs.
 int check_run(const Inn<float>& inn, const Robot& robot, const DataSplits& data,
               const TrainOptions& options, const std::vector<OptimizerPhase>& phases) {
@@ -64,6 +100,7 @@ int check_run(const Inn<float>& inn, const Robot& robot, const DataSplits& data,
     }
     total_epochs += ph.epochs;
   }
+  check_plan(options, phases);
   return total_epochs;
 }
 

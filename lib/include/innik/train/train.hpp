@@ -113,10 +113,15 @@ TrainSummary train(Inn<float>& inn, const Robot& robot, const DataSplits& data,
 std::vector<OptimizerPhase> optimizer_phases(const TrainOptions& options, Eigen::Index num_params,
                                              Eigen::Index train_samples);
 
-// train() with the given optimisers instead of those options.optimizer,
-// options.epochs and options.nlopt_rounds name: each phase runs its epochs,
-// in order. The optimisers are driven in place (their state is the run's);
-// a checkpoint resumes only with phases of the same names and epochs.
+// train() with the given optimisers instead of those optimizer_phases
+// makes: each phase runs its epochs, in order. The optimisers are driven in
+// place (their state is the run's); a checkpoint resumes only with phases of
+// the same names and epochs. The run records options.optimizer, epochs and
+// nlopt_rounds, so they must describe the phases (std::invalid_argument
+// naming the field otherwise): optimizer kAdam when no phase is an
+// NloptOptimizer, kNlopt when all are, kAdamThenNlopt when the others come
+// first; epochs the epochs of the phases that are not NLopt (any optimiser,
+// Adam or the caller's own) and nlopt_rounds those of the NLopt phases.
 TrainSummary train(Inn<float>& inn, const Robot& robot, const DataSplits& data,
                    const TrainOptions& options, const std::vector<OptimizerPhase>& phases);
 
