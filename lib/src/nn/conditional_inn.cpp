@@ -4,6 +4,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "nn/coupling.hpp"
+
 namespace innik {
 
 bool ConditionalInnConfig::is_valid(std::string* why) const {
@@ -16,14 +18,10 @@ bool ConditionalInnConfig::is_valid(std::string* why) const {
     msg << "cond_dim: must be in [1, 1024], got " << cond_dim;
   } else if (softflow && cond_dim < 2) {
     msg << "cond_dim: softflow needs the pose features and the noise level, got " << cond_dim;
-  } else if (blocks < 1 || blocks > 64) {
-    msg << "blocks: must be in [1, 64], got " << blocks;
-  } else if (hidden < 1 || hidden > 8192) {
-    msg << "hidden: must be in [1, 8192], got " << hidden;
-  } else if (hidden_layers < 0 || hidden_layers > 16) {
-    msg << "hidden_layers: must be in [0, 16], got " << hidden_layers;
-  } else if (!(clamp > 0) || !std::isfinite(clamp)) {
-    msg << "clamp: must be finite and > 0, got " << clamp;
+  } else if (const std::string shape =
+                 detail::coupling_problem(blocks, hidden, hidden_layers, clamp);
+             !shape.empty()) {
+    msg << shape;
   } else if (!(pad_std > 0) || !std::isfinite(pad_std)) {
     msg << "pad_std: must be finite and > 0, got " << pad_std;
   } else {
@@ -41,52 +39,20 @@ ConditionalInn<T>::ConditionalInn(const ConditionalInnConfig& config) : config_(
   if (!config.is_valid(&why)) throw std::invalid_argument(why);
   const int n = config.dim, c = config.cond_dim;
   Eigen::Index offset = 0;
-  for (int k = 0; k < config.blocks; ++k) {
-    ConditionalCouplingLayout b;
-    b.d1 = n / 2;
-    b.d2 = n - b.d1;
-    b.net2 = Mlp(b.d2 + c, config.hidden, config.hidden_layers, 2 * b.d1, &offset);
-    b.net1 = Mlp(b.d1 + c, config.hidden, config.hidden_layers, 2 * b.d2, &offset);
-    blocks_.push_back(std::move(b));
-  }
+  blocks_ = detail::coupling_layouts<ConditionalCouplingLayout>(n, c, config.blocks, config.hidden,
+                                                                config.hidden_layers, &offset);
   params_ = Vec<T>::Zero(offset);
   Rng rng(derive_seed(config.seed, 0));
-  for (const auto& b : blocks_) {
-    b.net2.initialize(rng, params_.data());
-    b.net1.initialize(rng, params_.data());
-  }
+  detail::initialize_subnets(blocks_, rng, params_.data());
   Rng perm_rng(derive_seed(config.seed, 1));
-  for (int k = 0; k + 1 < config.blocks; ++k) {
-    std::vector<int> p(n);
-    std::iota(p.begin(), p.end(), 0);
-    for (int i = n - 1; i > 0; --i) {
-      std::swap(p[i], p[perm_rng.uniform_int(static_cast<std::uint64_t>(i) + 1)]);
-    }
-    perms_.push_back(std::move(p));
-  }
+  perms_ = detail::random_permutations(perm_rng, n, config.blocks - 1);
   cond_mean_ = Eigen::VectorXd::Zero(c);
   cond_std_ = Eigen::VectorXd::Ones(c);
 }
 
 template <typename T>
 void ConditionalInn<T>::set_permutations(std::vector<std::vector<int>> perms) {
-  if (static_cast<int>(perms.size()) != config_.blocks - 1) {
-    throw std::invalid_argument("permutations: expected " + std::to_string(config_.blocks - 1) +
-                                ", got " + std::to_string(perms.size()));
-  }
-  for (const auto& p : perms) {
-    if (static_cast<int>(p.size()) != dim()) {
-      throw std::invalid_argument("permutations: each needs " + std::to_string(dim()) + " entries");
-    }
-    std::vector<bool> seen(dim(), false);
-    for (int i : p) {
-      if (i < 0 || i >= dim() || seen[i]) {
-        throw std::invalid_argument("permutations: not a permutation of 0.." +
-                                    std::to_string(dim() - 1));
-      }
-      seen[i] = true;
-    }
-  }
+  detail::check_permutations(perms, config_.blocks, dim());
   perms_ = std::move(perms);
 }
 
@@ -105,14 +71,12 @@ void ConditionalInn<T>::set_normalization(const Eigen::VectorXd& mean, const Eig
 
 template <typename T>
 T ConditionalInn<T>::clamp(T s_raw) const {
-  const T c = T(config_.clamp);
-  return c * T(2.0 / M_PI) * std::atan(s_raw / c);
+  return detail::soft_clamp(s_raw, config_.clamp);
 }
 
 template <typename T>
 T ConditionalInn<T>::dclamp(T s_raw) const {
-  const T q = s_raw / T(config_.clamp);
-  return T(2.0 / M_PI) / (T(1) + q * q);
+  return detail::soft_clamp_slope(s_raw, T(config_.clamp));
 }
 
 template <typename T>

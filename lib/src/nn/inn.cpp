@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "innik/core/thread_pool.hpp"
+#include "nn/coupling.hpp"
 
 namespace innik {
 
@@ -14,14 +15,10 @@ bool InnConfig::is_valid(std::string* why) const {
   std::ostringstream msg;
   if (dim < 2) {
     msg << "dim: the INN needs at least 2 dimensions, got " << dim;
-  } else if (blocks < 1 || blocks > 64) {
-    msg << "blocks: must be in [1, 64], got " << blocks;
-  } else if (hidden < 1 || hidden > 8192) {
-    msg << "hidden: must be in [1, 8192], got " << hidden;
-  } else if (hidden_layers < 0 || hidden_layers > 16) {
-    msg << "hidden_layers: must be in [0, 16], got " << hidden_layers;
-  } else if (!(clamp > 0) || !std::isfinite(clamp)) {
-    msg << "clamp: must be finite and > 0, got " << clamp;
+  } else if (const std::string shape =
+                 detail::coupling_problem(blocks, hidden, hidden_layers, clamp);
+             !shape.empty()) {
+    msg << shape;
   } else {
     return true;
   }
@@ -35,56 +32,25 @@ Inn<T>::Inn(const InnConfig& config) : config_(config) {
   if (!config.is_valid(&why)) throw std::invalid_argument(why);
   const int n = config.dim;
   Eigen::Index offset = 0;
-  for (int k = 0; k < config.blocks; ++k) {
-    CouplingLayout c;
-    c.d1 = n / 2;
-    c.d2 = n - c.d1;
-    c.net2 = Mlp(c.d2, config.hidden, config.hidden_layers, 2 * c.d1, &offset);
-    c.net1 = Mlp(c.d1, config.hidden, config.hidden_layers, 2 * c.d2, &offset);
-    blocks_.push_back(std::move(c));
-  }
+  blocks_ = detail::coupling_layouts<CouplingLayout>(n, 0, config.blocks, config.hidden,
+                                                     config.hidden_layers, &offset);
   params_ = Vec<T>::Zero(offset);
   Rng rng(stream_seed(config.seed, StreamDomain::kInitialWeights));
-  for (const auto& c : blocks_) {
-    c.net2.initialize(rng, params_.data());
-    c.net1.initialize(rng, params_.data());
-  }
+  detail::initialize_subnets(blocks_, rng, params_.data());
   // Fixed random permutations (Fisher–Yates) from their own stream.
   Rng perm_rng(stream_seed(config.seed, StreamDomain::kPermutations));
-  for (int k = 0; k + 1 < config.blocks; ++k) {
-    std::vector<int> p(n);
-    std::iota(p.begin(), p.end(), 0);
-    shuffle(perm_rng, p.data(), n);
-    perms_.push_back(std::move(p));
-  }
+  perms_ = detail::random_permutations(perm_rng, n, config.blocks - 1);
 }
 
 template <typename T>
 void Inn<T>::set_permutations(std::vector<std::vector<int>> perms) {
-  if (static_cast<int>(perms.size()) != config_.blocks - 1) {
-    throw std::invalid_argument("permutations: expected " + std::to_string(config_.blocks - 1) +
-                                ", got " + std::to_string(perms.size()));
-  }
-  for (const auto& p : perms) {
-    std::vector<bool> seen(dim(), false);
-    if (static_cast<int>(p.size()) != dim()) {
-      throw std::invalid_argument("permutations: each needs " + std::to_string(dim()) + " entries");
-    }
-    for (int i : p) {
-      if (i < 0 || i >= dim() || seen[i]) {
-        throw std::invalid_argument("permutations: not a permutation of 0.." +
-                                    std::to_string(dim() - 1));
-      }
-      seen[i] = true;
-    }
-  }
+  detail::check_permutations(perms, config_.blocks, dim());
   perms_ = std::move(perms);
 }
 
 template <typename T>
 T Inn<T>::clamp(T s_raw) const {
-  const T c = T(config_.clamp);
-  return c * T(2.0 / M_PI) * std::atan(s_raw / c);
+  return detail::soft_clamp(s_raw, config_.clamp);
 }
 
 namespace {
@@ -302,10 +268,7 @@ void Inn<T>::backward_forward_rows(const ConstRowMatRef<T>& d_out, const T* d_lo
   const T* p = params_.data();
   const T c_clamp = T(config_.clamp);
   // ds/ds_raw of the soft clamp.
-  auto dclamp = [c_clamp](T r) {
-    const T q = r / c_clamp;
-    return T(2.0 / M_PI) / (T(1) + q * q);
-  };
+  auto dclamp = [c_clamp](T r) { return detail::soft_clamp_slope(r, c_clamp); };
   ws.d_cur = d_out;
   for (int k = static_cast<int>(blocks_.size()) - 1; k >= 0; --k) {
     const CouplingLayout& c = blocks_[k];
@@ -377,10 +340,7 @@ void Inn<T>::backward_inverse_rows(const ConstRowMatRef<T>& d_out, Workspace& ws
   const Eigen::Index B = ws.batch;
   const T* p = params_.data();
   const T c_clamp = T(config_.clamp);
-  auto dclamp = [c_clamp](T r) {
-    const T q = r / c_clamp;
-    return T(2.0 / M_PI) / (T(1) + q * q);
-  };
+  auto dclamp = [c_clamp](T r) { return detail::soft_clamp_slope(r, c_clamp); };
   ws.d_cur = d_out;
   for (std::size_t k = 0; k < blocks_.size(); ++k) {
     const CouplingLayout& c = blocks_[k];
