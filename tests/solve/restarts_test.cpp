@@ -92,6 +92,42 @@ TEST_P(RestartsTest, UnreachableTargetIsNotConvergedWithItsBestError) {
   EXPECT_NEAR(s.solutions[0].error, 1.5, slack);
 }
 
+// Every solution says why its local method stopped (Solution::termination,
+// as refinement reports it): met its error target for the solutions that
+// reached their targets, something else for the best-effort one of an
+// unreachable target. Measured: 150 of 150 converged solutions
+// kReachedTolerance for each method; the unreachable target ends
+// function-tolerance (bounded-lm) and max-iterations (newton, slsqp).
+TEST_P(RestartsTest, EverySolutionSaysWhyItsMethodStopped) {
+  auto robot = std::make_shared<LimitedArm>();
+  const auto local = make(GetParam(), robot);
+  RestartOptions options;
+  options.k = 3;
+  options.tolerance = 1e-9;
+  options.time_cap = 0.05;
+  Rng rng(9);
+  int converged = 0, reached = 0;
+  for (int i = 0; i < 50; ++i) {
+    Eigen::VectorXd truth(4);
+    for (int j = 0; j < 4; ++j) truth[j] = -1.2 + 2.7 * rng.uniform();
+    const Solutions s = solve_with_restarts(*local, robot->forward(truth), options);
+    for (const Solution& x : s.solutions) {
+      EXPECT_NE(x.termination, RefineTermination::kNotRun);
+      if (!x.converged) continue;
+      ++converged;
+      reached += x.termination == RefineTermination::kReachedTolerance;
+    }
+  }
+  EXPECT_GE(converged, 100) << GetParam();
+  EXPECT_GE(reached, 0.99 * converged) << GetParam() << ": " << reached << " of " << converged;
+  options.time_cap = 0.01;
+  const Solutions far = solve_with_restarts(*local, Eigen::Vector2d(4.0, 0.0), options);
+  ASSERT_EQ(far.size(), 1);
+  EXPECT_NE(far.solutions[0].termination, RefineTermination::kNotRun);
+  EXPECT_NE(far.solutions[0].termination, RefineTermination::kReachedTolerance)
+      << refine_termination_name(far.solutions[0].termination);
+}
+
 INSTANTIATE_TEST_SUITE_P(Methods, RestartsTest, ::testing::Values("bounded-lm", "newton", "slsqp"),
                          [](const auto& info) {
                            std::string n = info.param;

@@ -58,7 +58,9 @@ class BoundedLmIk final : public LocalIk {
     LocalRun run;
     run.start_error = error_norm(*robot_, theta, target);
     const PoseResidual residual(*robot_, target);
-    run.iterations = bounded_lm(residual, lower_.data(), upper_.data(), options_, theta).iterations;
+    const BoundedLmResult lm = bounded_lm(residual, lower_.data(), upper_.data(), options_, theta);
+    run.iterations = lm.iterations;
+    run.termination = lm.termination;
     run.error = error_norm(*robot_, theta, target);
     return run;
   }

@@ -15,6 +15,22 @@
 namespace innik {
 namespace {
 
+// A KDL position solver's return code in refinement's terms.
+RefineTermination termination_of(int rc) {
+  switch (rc) {
+    case KDL::SolverI::E_NOERROR:
+      return RefineTermination::kReachedTolerance;
+    case KDL::SolverI::E_MAX_ITERATIONS_EXCEEDED:
+      return RefineTermination::kMaxIterations;
+    case KDL::ChainIkSolverPos_LMA::E_GRADIENT_JOINTS_TOO_SMALL:
+      return RefineTermination::kGradientTolerance;
+    case KDL::ChainIkSolverPos_LMA::E_INCREMENT_JOINTS_TOO_SMALL:
+      return RefineTermination::kParameterTolerance;
+    default:
+      return rc > 0 ? RefineTermination::kReachedTolerance : RefineTermination::kFailure;
+  }
+}
+
 using Clock = std::chrono::steady_clock;
 
 void check_full(const SpatialChain* robot) {
@@ -102,6 +118,7 @@ class KdlNrJl final : public KdlBase {
       rc = ik_.CartToJnt(q_, goal, result_);
       ++run.iterations;
     } while (rc < 0 && std::chrono::duration<double>(Clock::now() - t0).count() < time_cap_);
+    run.termination = termination_of(rc);
     clamp_into(result_.data, theta);
     run.error = error_norm(*robot_, theta, target);
     return run;
@@ -127,7 +144,7 @@ class KdlLma final : public KdlBase {
     clamp_into(Eigen::Map<const Eigen::VectorXd>(start, n), q_.data.data());
     LocalRun run;
     run.start_error = error_norm(*robot_, q_.data.data(), target);
-    ik_.CartToJnt(q_, to_frame(target), result_);
+    run.termination = termination_of(ik_.CartToJnt(q_, to_frame(target), result_));
     run.iterations = ik_.lastNrOfIter;
     clamp_into(result_.data, theta);
     run.error = error_norm(*robot_, theta, target);

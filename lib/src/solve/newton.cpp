@@ -184,7 +184,10 @@ class NewtonIk final : public LocalIk {
   const Robot& robot() const override { return solver_.robot(); }
   LocalRun run(const double* target, const double* start, double* theta) const override {
     const NewtonRun r = solver_.iterate(target, start, theta);
-    return LocalRun{r.start_error, r.error, r.iterations};
+    // As NewtonRaphsonSolver::solve reports it.
+    return LocalRun{r.start_error, r.error, r.iterations,
+                    r.error <= solver_.options().tolerance ? RefineTermination::kReachedTolerance
+                                                           : RefineTermination::kMaxIterations};
   }
 
  private:

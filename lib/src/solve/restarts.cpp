@@ -110,6 +110,7 @@ Solutions solve_with_restarts(const LocalIk& local, const Eigen::VectorXd& targe
       sol.error = run.error;
       sol.converged = true;
       sol.iterations = run.iterations;
+      sol.termination = run.termination;
       sol.seconds = std::chrono::duration<double>(te - ts).count();
       out.solutions.push_back(std::move(sol));
       if (out.size() >= options.k) break;
@@ -119,6 +120,7 @@ Solutions solve_with_restarts(const LocalIk& local, const Eigen::VectorXd& targe
       best.joints = theta;
       best.error = run.error;
       best.iterations = run.iterations;
+      best.termination = run.termination;
       best.seconds = std::chrono::duration<double>(te - ts).count();
     }
     if (std::chrono::duration<double>(te - t0).count() >= options.time_cap) break;

@@ -12,6 +12,24 @@
 namespace innik {
 namespace {
 
+// NLopt's result in refinement's terms (failures come as exceptions).
+RefineTermination termination_of(nlopt::result result) {
+  switch (result) {
+    case nlopt::STOPVAL_REACHED:
+    case nlopt::SUCCESS:
+      return RefineTermination::kReachedTolerance;
+    case nlopt::FTOL_REACHED:
+      return RefineTermination::kFunctionTolerance;
+    case nlopt::XTOL_REACHED:
+      return RefineTermination::kParameterTolerance;
+    case nlopt::MAXEVAL_REACHED:
+    case nlopt::MAXTIME_REACHED:
+      return RefineTermination::kMaxIterations;
+    default:
+      return RefineTermination::kFailure;
+  }
+}
+
 struct Context {
   const Robot* robot;
   const double* target;
@@ -65,9 +83,10 @@ class SlsqpIk final : public LocalIk {
     opt.set_xtol_abs(1e-14);
     double f = 0;
     try {
-      opt.optimize(x, f);
+      run.termination = termination_of(opt.optimize(x, f));
     } catch (const std::exception&) {
       // Roundoff-limited or failed runs keep the best point NLopt had.
+      run.termination = RefineTermination::kFailure;
     }
     for (int j = 0; j < n; ++j) theta[j] = std::clamp(x[j], lower_[j], upper_[j]);
     run.error = std::sqrt(2 * objective(n, theta, nullptr, &c));

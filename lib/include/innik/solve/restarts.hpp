@@ -23,6 +23,9 @@ struct LocalRun {
   double start_error = -1;  // ‖e(start)‖ (start clamped into the limits)
   double error = -1;        // ‖e(θ)‖ at the result (pose-error norm)
   int iterations = -1;
+  // Why the method stopped, in refinement's terms; kReachedTolerance: it met
+  // its own error target. Each Solution the restart loop returns carries it.
+  RefineTermination termination = RefineTermination::kNotRun;
 };
 
 // One local IK method from one start. Implementations are immutable and
