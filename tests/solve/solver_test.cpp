@@ -53,7 +53,7 @@ class SolverTest : public ::testing::Test {
   static std::shared_ptr<const IkModel> model_;
 };
 // The tiny model's unrefined RMSE, measured: 0.41 on the first 1000 test
-// poses (the test prints it; an untrained network: 2.40). The bound leaves
+// poses (the test prints it; an untrained network: 1.87). The bound leaves
 // room for float differences between CPUs, not for a network that stopped
 // learning.
 constexpr double kTinyModelRmseBound = 0.6;
@@ -83,7 +83,7 @@ TEST_F(SolverTest, ReachablePosesConvergeAndReallyReach) {
   EXPECT_GE(converged, 999);
   // The seeds come from a trained network: refinement would rescue even
   // random seeds (an untrained network converges 1000/1000 too, at an
-  // unrefined RMSE of 2.40), so the seeds' own error is what binds it.
+  // unrefined RMSE of 1.87), so the seeds' own error is what binds it.
   std::printf("[ measured ] tiny model unrefined RMSE %.4f\n", std::sqrt(seed_error2 / 1000));
   EXPECT_LT(std::sqrt(seed_error2 / 1000), kTinyModelRmseBound);
 }
