@@ -9,6 +9,7 @@ add_library(innik
   src/data/resample.cpp
   src/density/density.cpp
   src/density/gaussian_mixture.cpp
+  src/density/mixture_em.cpp
   src/density/mmd.cpp
   src/eval/bench_ik.cpp
   src/eval/metrics.cpp
@@ -40,6 +41,7 @@ add_library(innik
   src/solve/bounded_lm.cpp
   src/solve/newton.cpp
   src/solve/refine.cpp
+  src/solve/refine_backends.cpp
   src/solve/restarts.cpp
   src/solve/bounded_lm_ik.cpp
   src/solve/slsqp_ik.cpp
@@ -56,7 +58,11 @@ add_library(innik
   src/train/nlopt_optimizer.cpp
   src/train/optim.cpp
   src/train/reconstruction.cpp
+  src/train/checkpoint.cpp
   src/train/train.cpp
+  src/train/train_objective.cpp
+  src/train/train_options.cpp
+  src/train/train_summary.cpp
 )
 add_library(innik::innik ALIAS innik)
 target_compile_features(innik PUBLIC cxx_std_17)
