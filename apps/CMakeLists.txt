@@ -21,6 +21,7 @@ add_executable(innik_cli
   solve_robot.cpp
   plot_spatial.cpp
   compare_robot.cpp
+  lookup_option.cpp
 )
 set_target_properties(innik_cli PROPERTIES OUTPUT_NAME innik)
 target_link_libraries(innik_cli PRIVATE innik::innik CLI11::CLI11

@@ -12,6 +12,7 @@
 #include "commands.hpp"
 #include "innik/eval/bench_ik.hpp"
 #include "innik/solve/model_free.hpp"
+#include "lookup_option.hpp"
 #include "robot_option.hpp"
 
 namespace innik::cli {
@@ -23,6 +24,7 @@ struct BenchArgs {
   double timeout_ms = 5, tolerance = 1e-5;
   std::uint64_t seed = 0;
   std::string solvers = "bounded-lm,newton,slsqp,kdl-nr-jl,kdl-lma";
+  PoseTableOptions lookup;
   bool json = false;
 };
 
@@ -60,7 +62,7 @@ void run_bench(const BenchArgs& a) {
   std::vector<std::unique_ptr<LocalIk>> locals;
   for (const std::string& name : split(a.solvers)) {
     try {
-      locals.push_back(make_model_free_ik(name, robot, o.tolerance, o.timeout));
+      locals.push_back(make_model_free_ik(name, robot, o.tolerance, o.timeout, a.lookup));
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(std::string("--solvers: ") + e.what());
     }
@@ -115,6 +117,10 @@ void run_bench(const BenchArgs& a) {
     std::printf("%-30s %8.2f%% %9.2f %9s %9s   (their machine)\n", p.solver, 100 * p.success,
                 p.mean_ms, "-", "-");
   }
+  for (const auto& local : locals) {
+    const std::string line = lookup_memory_line(*local);
+    if (!line.empty()) std::printf("%s\n", line.c_str());
+  }
 }
 
 }  // namespace
@@ -129,7 +135,8 @@ void add_bench_ik_command(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--seed", a->seed, "Seed of the target configurations");
   cmd->add_option("--solvers", a->solvers,
-                  "Comma-separated: bounded-lm, newton, slsqp, kdl-nr-jl, kdl-lma");
+                  "Comma-separated: bounded-lm, newton, slsqp, kdl-nr-jl, kdl-lma, lookup");
+  add_lookup_options(cmd, &a->lookup);
   cmd->add_flag("--json", a->json, "One JSON row per solver");
   cmd->callback([a] { run_bench(*a); });
 }

@@ -17,6 +17,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "compare_robot.hpp"
+#include "lookup_option.hpp"
 #include "innik/eval/solution_metrics.hpp"
 #include "innik/solve/lookup.hpp"
 #include "innik/solve/newton.hpp"
@@ -205,6 +206,7 @@ void add_compare_command(CLI::App& app) {
   add_robot_options(cmd, &r->robot, false);
   cmd->add_option("--solvers", r->solvers, "With --robot: comma-separated model-free solvers");
   cmd->add_option("--time-cap-ms", r->time_cap_ms, "With --robot: time for k solutions (ms)");
+  add_lookup_options(cmd, &r->lookup);
   cmd->add_option("--poses", a->poses, "Use the first N test poses")
       ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 31));
   cmd->add_option("-k", a->k,

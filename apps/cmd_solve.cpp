@@ -8,6 +8,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "innik/solve/solver.hpp"
+#include "lookup_option.hpp"
 #include "solve_robot.hpp"
 
 namespace innik::cli {
@@ -95,21 +96,22 @@ void add_solve_command(CLI::App& app) {
   // Model-free on a URDF arm (solve_robot.cpp).
   add_robot_options(cmd, &r->robot, false);
   auto* solver = cmd->add_option("--solver", r->solver,
-                                 "With --robot: bounded-lm, newton, slsqp, kdl-nr-jl, kdl-lma");
+                                 "With --robot: bounded-lm, newton, slsqp, kdl-nr-jl, kdl-lma, lookup");
   auto* cap = cmd->add_option("--time-cap-ms", r->time_cap_ms,
                               "With --robot: time for the k solutions (ms)");
   model->excludes(solver)->excludes(cap);
+  for (CLI::Option* o : add_lookup_options(cmd, &r->lookup)) model->excludes(o);
   cmd->add_option("--pose", a->pose, "Target pose, comma-separated (x,y for a planar arm)")
       ->required();
   cmd->add_option("-k", a->k, "Number of solutions")->check(CLI::Range(1, kMaxSolutions));
   cmd->add_option("--seed", a->seed, "Seed of the latent draws")->check(CLI::NonNegativeNumber);
   auto* backend =
-      cmd->add_option("--backend", a->backend, "Refinement: tiny (ceres::TinySolver) or ceres");
+      cmd->add_option("--backend", a->backend, "Refinement: tiny (ceres::TinySolver), ceres, bounded (with --robot: bounded-lm and lookup only)");
   auto* pull = cmd->add_option("--seed-pull", a->seed_pull,
                                "Weight of a pull towards each seed (diversity)");
   cmd->add_option("--tolerance", a->tolerance, "Converged when the error is below this");
   // Refinement settings without refinement are a mistake, not a no-op.
-  cmd->add_flag("--no-refine", a->no_refine, "The INN's seeds only")
+  cmd->add_flag("--no-refine", a->no_refine, "The INN's seeds only (with --robot: --solver lookup's table rows)")
       ->excludes(backend)
       ->excludes(pull);
   cmd->add_option("--temperature", a->temperature,
@@ -128,6 +130,12 @@ void add_solve_command(CLI::App& app) {
     // The planar default (1e-9) is for a model's arm; a URDF arm's success
     // is 1e-6 m and rad unless --tolerance says otherwise.
     r->tolerance = cmd->count("--tolerance") ? a->tolerance : 1e-6;
+    // Refinement settings: honoured where they mean something
+    // (solve_robot.cpp), refused elsewhere.
+    if (cmd->count("--backend")) r->backend = a->backend;
+    r->seed_pull_given = cmd->count("--seed-pull") > 0;
+    r->seed_pull = a->seed_pull;
+    r->no_refine = a->no_refine;
     run_solve_robot(*r);
   });
 }

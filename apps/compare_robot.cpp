@@ -7,6 +7,7 @@
 
 #include "innik/eval/bench_ik.hpp"
 #include "innik/solve/model_free.hpp"
+#include "lookup_option.hpp"
 
 namespace innik::cli {
 
@@ -20,7 +21,7 @@ void run_compare_robot(const CompareRobotArgs& a) {
   std::string name;
   while (std::getline(names, name, ',')) {
     try {
-      locals.push_back(make_model_free_ik(name, robot, a.tolerance, a.time_cap_ms * 1e-3));
+      locals.push_back(make_model_free_ik(name, robot, a.tolerance, a.time_cap_ms * 1e-3, a.lookup));
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(std::string("--solvers: ") + e.what());
     }
@@ -33,7 +34,8 @@ void run_compare_robot(const CompareRobotArgs& a) {
   }
   if (a.json) {
     nlohmann::json j = nlohmann::json::array();
-    for (const DistinctRow& r : rows) {
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      const DistinctRow& r = rows[i];
       j.push_back({{"solver", r.solver},
                    {"success", r.success},
                    {"all_k", r.all_k},
@@ -45,6 +47,10 @@ void run_compare_robot(const CompareRobotArgs& a) {
                    {"max_position_error", r.max_position_error},
                    {"max_rotation_error", r.max_rotation_error},
                    {"diversity", r.diversity}});
+      if (const PoseTable* t = lookup_table(*locals[i])) {
+        j.back()["table_rows"] = t->size();
+        j.back()["memory_bytes"] = t->memory_bytes();
+      }
     }
     std::cout << j.dump(2) << "\n";
     return;
@@ -60,6 +66,10 @@ void run_compare_robot(const CompareRobotArgs& a) {
     std::printf("%-12s %7.1f%% %7.1f%% %6.2f/%-2d %9.4f %9.4f %11.2e %11.2e %9.3f\n",
                 r.solver.c_str(), 100 * r.success, 100 * r.all_k, r.mean_found, r.k, r.median_ms,
                 r.p99_ms, r.max_position_error, r.max_rotation_error, r.diversity);
+  }
+  for (const auto& local : locals) {
+    const std::string line = lookup_memory_line(*local);
+    if (!line.empty()) std::printf("%s\n", line.c_str());
   }
 }
 

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <string>
 
+#include "innik/solve/lookup_ik.hpp"
 #include "robot_option.hpp"
 
 namespace innik::cli {
@@ -14,7 +15,8 @@ struct CompareRobotArgs {
   int targets = 200, k = 10;
   double time_cap_ms = 1, tolerance = 1e-6;
   std::uint64_t seed = 0;
-  std::string solvers = "bounded-lm,newton,slsqp,kdl-lma";
+  std::string solvers = "bounded-lm,newton,slsqp,kdl-lma,lookup";
+  PoseTableOptions lookup;
   bool json = false;
 };
 

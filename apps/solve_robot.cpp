@@ -1,5 +1,6 @@
 #include "solve_robot.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -24,23 +25,103 @@ Eigen::VectorXd parse_spatial_pose(const std::string& text, const Robot& robot) 
   return target.values;
 }
 
-void run_solve_robot(const SolveRobotArgs& a) {
-  const auto robot = load_robot(a.robot);
-  const Eigen::VectorXd target = parse_spatial_pose(a.pose, *robot);
-  if (!(a.time_cap_ms > 0)) throw std::invalid_argument("--time-cap-ms: must be > 0");
-  std::unique_ptr<LocalIk> local;
-  try {
-    local = make_model_free_ik(a.solver, robot, a.tolerance, a.time_cap_ms * 1e-3);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string("--solver: ") + e.what());
+namespace {
+
+bool has_finite_limit(const Robot& robot) {
+  return robot.lower_limits().array().isFinite().any() ||
+         robot.upper_limits().array().isFinite().any();
+}
+
+// The local method: the named solver, or refine() with --backend /
+// --seed-pull, which only bounded-lm and lookup (our refinement) take.
+std::unique_ptr<LocalIk> make_local(const SolveRobotArgs& a,
+                                    const std::shared_ptr<const SpatialChain>& robot) {
+  const bool ours = a.solver == "bounded-lm" || a.solver == "lookup";
+  const bool refine_settings = !a.backend.empty() || a.seed_pull_given;
+  if (!ours && (refine_settings || a.no_refine)) {
+    throw std::invalid_argument(
+        std::string(a.no_refine ? "--no-refine" : !a.backend.empty() ? "--backend" : "--seed-pull") +
+        ": only --solver bounded-lm or lookup take it; " + a.solver + " has its own local method");
   }
+  if (a.no_refine && a.solver != "lookup") {
+    throw std::invalid_argument(
+        "--no-refine: with --robot only --solver lookup has seeds worth returning unrefined");
+  }
+  if (!refine_settings) {
+    try {
+      return make_model_free_ik(a.solver, robot, a.tolerance, a.time_cap_ms * 1e-3, a.lookup);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("--solver: ") + e.what());
+    }
+  }
+  RefineOptions ro;
+  try {
+    ro.backend = a.backend.empty() ? RefineBackend::kBoundedLM : refine_backend_from_name(a.backend);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--") + e.what());
+  }
+  if (ro.backend == RefineBackend::kTinySolver && has_finite_limit(*robot)) {
+    throw std::invalid_argument(
+        "--backend: tiny takes no bounds and this chain has joint limits (use bounded or ceres)");
+  }
+  if (!(a.seed_pull >= 0) || !std::isfinite(a.seed_pull)) {
+    throw std::invalid_argument("--seed-pull: must be finite and >= 0");
+  }
+  ro.tolerance = a.tolerance;
+  ro.max_iterations = 25;  // per start, as bounded-lm (model_free.cpp)
+  ro.seed_pull = a.seed_pull;
+  std::string why;
+  if (!ro.is_valid(&why)) throw std::invalid_argument("--" + why);
+  auto local = make_refine_ik(robot, ro);
+  return a.solver == "lookup" ? make_lookup_ik(std::move(local), a.lookup) : std::move(local);
+}
+
+RestartOptions restart_options(const SolveRobotArgs& a) {
   RestartOptions o;
   o.k = a.k;
   o.time_cap = a.time_cap_ms * 1e-3;
   o.tolerance = a.tolerance;
   o.seed = a.seed;
   if (a.solver == "kdl-nr-jl") o.max_starts = std::max(1, a.k) * 64;
-  const Solutions s = solve_with_restarts(*local, target, o);
+  return o;
+}
+
+// --no-refine: the lookup table's k nearest rows as they are (as the INN's
+// seeds without refinement), each judged by its own pose error.
+Solutions unrefined_lookup(const LocalIk& local, const Eigen::VectorXd& target,
+                           const SolveRobotArgs& a) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const PoseTable& table = *lookup_table(local);
+  if (a.k > table.size()) {
+    throw std::invalid_argument("-k: at most the lookup table's " + std::to_string(table.size()) +
+                                " rows (--lookup-rows)");
+  }
+  const Robot& robot = local.robot();
+  Solutions s;
+  s.pose = target;
+  Eigen::VectorXd e(robot.error_dim());
+  for (std::int64_t row : table.nearest(target, a.k)) {
+    Solution x;
+    x.seed = x.joints = table.theta().row(row).transpose();
+    robot.pose_error(x.joints.data(), target.data(), e.data(), nullptr);
+    x.seed_error = x.error = e.norm();
+    x.converged = x.error <= a.tolerance && within_robot_limits(robot, x.joints.data());
+    x.iterations = 0;
+    s.solutions.push_back(std::move(x));
+  }
+  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return s;
+}
+
+}  // namespace
+
+void run_solve_robot(const SolveRobotArgs& a) {
+  const auto robot = load_robot(a.robot);
+  const Eigen::VectorXd target = parse_spatial_pose(a.pose, *robot);
+  if (!(a.time_cap_ms > 0)) throw std::invalid_argument("--time-cap-ms: must be > 0");
+  const std::unique_ptr<LocalIk> local = make_local(a, robot);
+  const Solutions s = a.no_refine ? unrefined_lookup(*local, target, a)
+                                  : solve_with_restarts(*local, target, restart_options(a));
   nlohmann::json rows = nlohmann::json::array();
   for (const Solution& x : s.solutions) {
     double p = 0, r = 0;
@@ -59,6 +140,7 @@ void run_solve_robot(const SolveRobotArgs& a) {
     nlohmann::json j = {{"robot", a.robot.urdf},
                         {"chain", robot->id()},
                         {"solver", a.solver},
+                        {"local_method", local->name()},
                         {"pose", to_json(target)},
                         {"k", a.k},
                         {"tolerance", a.tolerance},

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <string>
 
+#include "innik/solve/lookup_ik.hpp"
 #include "robot_option.hpp"
 
 namespace innik::cli {
@@ -16,6 +17,14 @@ struct SolveRobotArgs {
   double time_cap_ms = 5, tolerance = 1e-6;
   std::uint64_t seed = 0;
   bool json = false;
+  // Refinement settings (bounded-lm and lookup only): "" keeps the fast
+  // bounded LM; a name or seed_pull > 0 runs refine() with them.
+  std::string backend;
+  double seed_pull = 0;
+  bool seed_pull_given = false;
+  // lookup only: the table's nearest rows, unrefined.
+  bool no_refine = false;
+  PoseTableOptions lookup;
 };
 
 void run_solve_robot(const SolveRobotArgs& a);

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -117,6 +118,102 @@ TEST(SolveRobotCli, UnreachableTargetIsReportedNotFailed) {
   EXPECT_EQ(j["converged"], 0);
   ASSERT_EQ(j["solutions"].size(), 1u);
   EXPECT_GT(j["solutions"][0]["position_error"].get<double>(), 1.0);
+}
+
+nlohmann::json solve_json(std::vector<std::string> extra) {
+  std::vector<std::string> args{"solve", "--robot", kPanda, "--pose", "0.4,0.1,0.5,0,1,0,0",
+                                "--time-cap-ms", "200", "--json"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  const Outcome r = run_innik(args);
+  EXPECT_EQ(r.status, 0) << r.err;
+  return r.status == 0 ? nlohmann::json::parse(r.out) : nlohmann::json::object();
+}
+
+// Every converged solution is exact and within the limits.
+void expect_exact(const nlohmann::json& j, int at_least) {
+  int converged = 0;
+  for (const auto& s : j["solutions"]) {
+    EXPECT_TRUE(s["within_limits"].get<bool>());
+    if (!s["converged"].get<bool>()) continue;
+    ++converged;
+    EXPECT_LE(s["position_error"].get<double>(), 1e-6);
+    EXPECT_LE(s["rotation_error"].get<double>(), 1e-6);
+  }
+  EXPECT_GE(converged, at_least);
+}
+
+// --backend and --seed-pull run refine() with them (its backend named in
+// local_method) for our refinement, bounded-lm and lookup.
+TEST(SolveRobotCli, BackendAndSeedPullAreHonoured) {
+  auto j = solve_json({"-k", "2"});
+  EXPECT_EQ(j["local_method"], "bounded-lm");
+  j = solve_json({"-k", "2", "--backend", "ceres"});
+  EXPECT_EQ(j["local_method"], "refine-ceres");
+  expect_exact(j, 2);
+  j = solve_json({"-k", "2", "--seed-pull", "0.1"});
+  EXPECT_EQ(j["local_method"], "refine-bounded");
+  expect_exact(j, 2);
+  j = solve_json({"-k", "2", "--solver", "lookup", "--lookup-rows", "5000", "--backend", "ceres",
+                  "--seed-pull", "0.1"});
+  EXPECT_EQ(j["local_method"], "lookup+refine-ceres");
+  expect_exact(j, 2);
+}
+
+// --no-refine with lookup: the table's k nearest rows as they are
+// (joints = seed, 0 iterations, their own errors); the refined lookup's
+// first start is the nearest of them.
+TEST(SolveRobotCli, NoRefineGivesTheLookupRowsUnrefined) {
+  const auto rows = solve_json({"-k", "8", "--solver", "lookup", "--lookup-rows", "5000",
+                                "--no-refine"});
+  ASSERT_EQ(rows["solutions"].size(), 8u);
+  double largest = 0;  // unrefined rows miss the target
+  for (const auto& s : rows["solutions"]) {
+    EXPECT_EQ(s["joints"], s["seed"]);
+    EXPECT_EQ(s["iterations"], 0);
+    EXPECT_TRUE(s["within_limits"].get<bool>());
+    EXPECT_GT(s["position_error"].get<double>(), 0.0);
+    EXPECT_LT(s["position_error"].get<double>(), 0.3);  // near, in a 5000-row table
+    largest = std::max(largest, s["error"].get<double>());
+  }
+  EXPECT_GT(largest, 1e-6);
+  const auto refined = solve_json({"-k", "1", "--solver", "lookup", "--lookup-rows", "5000"});
+  ASSERT_EQ(refined["solutions"].size(), 1u);
+  expect_exact(refined, 1);
+  EXPECT_EQ(refined["solutions"][0]["seed"], rows["solutions"][0]["seed"]);
+}
+
+TEST(SolveRobotCli, RefinementSettingsWithoutAMeaningAreRefused) {
+  const std::vector<std::string> base{"solve", "--robot", kPanda, "--pose", "0.4,0,0.5,1,0,0,0"};
+  auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args = base;
+    args.insert(args.end(), extra.begin(), extra.end());
+    return args;
+  };
+  expect_rejected(with({"--solver", "newton", "--backend", "ceres"}), "--backend");
+  expect_rejected(with({"--solver", "slsqp", "--seed-pull", "0.1"}), "--seed-pull");
+  expect_rejected(with({"--solver", "kdl-lma", "--no-refine"}), "--no-refine");
+  expect_rejected(with({"--no-refine"}), "--no-refine");  // bounded-lm's random starts
+  expect_rejected(with({"--backend", "tiny"}), "--backend");  // no bounds, Panda has limits
+  expect_rejected(with({"--backend", "fast"}), "--backend");
+  expect_rejected(with({"--seed-pull", "-1"}), "--seed-pull");
+  expect_rejected(with({"--solver", "lookup", "--lookup-rows", "0"}), "--lookup-rows");
+  expect_rejected(with({"--solver", "lookup", "--lookup-rows", "5", "--no-refine", "-k", "6"}),
+                  "-k");
+}
+
+// compare --robot's lookup row reports its table's size and memory.
+TEST(CompareRobotCli, LookupRowCarriesItsTableMemory) {
+  const Outcome r = run_innik({"compare", "--robot", kPanda, "--solvers", "bounded-lm,lookup",
+                               "--lookup-rows", "2000", "--poses", "5", "-k", "2",
+                               "--time-cap-ms", "20", "--json"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j.size(), 2u);
+  EXPECT_FALSE(j[0].contains("memory_bytes"));
+  EXPECT_EQ(j[1]["solver"], "lookup");
+  EXPECT_EQ(j[1]["table_rows"], 2000);
+  EXPECT_GE(j[1]["memory_bytes"].get<double>(), 2000.0 * (7 + 9) * 8);
+  EXPECT_GE(j[1]["success"].get<double>(), 0.8);
 }
 
 TEST(SpatialCliBadInput, RejectedWithOneLine) {

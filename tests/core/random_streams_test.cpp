@@ -19,6 +19,7 @@ constexpr StreamDomain kAllDomains[] = {
     StreamDomain::kEvalLatents,        StreamDomain::kEvalStandardNormal,
     StreamDomain::kReferencePosterior, StreamDomain::kSolveLatents,
     StreamDomain::kNewtonStarts,       StreamDomain::kPlotLatents,
+    StreamDomain::kLookupTable,
 };
 
 // The collisions the hand-picked offsets had (Adam's shuffle at epoch 4000

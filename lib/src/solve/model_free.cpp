@@ -8,18 +8,19 @@
 namespace innik {
 
 std::vector<std::string> model_free_ik_names() {
-  return {"bounded-lm", "newton", "slsqp", "kdl-nr-jl", "kdl-lma"};
+  return {"bounded-lm", "newton", "slsqp", "kdl-nr-jl", "kdl-lma", "lookup"};
 }
 
 std::unique_ptr<LocalIk> make_model_free_ik(const std::string& name,
                                             std::shared_ptr<const Robot> robot, double tolerance,
-                                            double time_cap) {
+                                            double time_cap, const PoseTableOptions& lookup) {
   if (!robot) throw std::invalid_argument("robot: null");
   // 25 iterations per start: a start that has not converged by then is
   // rarely worth more than a fresh one (bench-ik, Panda, 1000 targets on a
   // loaded machine: 15 → 98.8 %, 25 → 99.8 %, 40 → 99.7 %, 100 → 99.4 %
   // solved within 5 ms; docs/spatial.md).
   if (name == "bounded-lm") return make_bounded_lm_ik(robot, tolerance, 25);
+  if (name == "lookup") return make_lookup_ik(robot, tolerance, lookup, 25);
   if (name == "newton") return make_newton_ik(robot, tolerance);
   if (name == "slsqp") return make_slsqp_ik(robot, tolerance);
   if (name == "kdl-nr-jl" || name == "kdl-lma") {

@@ -32,6 +32,12 @@ class PoseIndex {
   PoseIndex& operator=(const PoseIndex&) = delete;
 
   Eigen::Index size() const { return cloud_.poses->rows(); }
+  // Bytes the tree holds (its nodes and index array), the poses not counted.
+  // nanoflann's usedMemory only reads, but takes the tree by reference.
+  std::size_t memory_bytes() const {
+    Tree& tree = const_cast<Tree&>(tree_);
+    return tree.usedMemory(tree);
+  }
 
   // The k nearest rows to query (m values), nearest first: their indices and
   // squared Euclidean distances (k entries each, k <= size()). Thread-safe.

@@ -89,8 +89,12 @@ Solutions solve_with_restarts(const LocalIk& local, const Eigen::VectorXd& targe
   out.pose = target;
   Solution best;
   Eigen::VectorXd start(n), theta(n);
+  const std::vector<Eigen::VectorXd> preferred = local.preferred_starts(target.data(), options.k);
+  const int num_preferred = static_cast<int>(preferred.size());
   for (int s = 0; s < options.max_starts; ++s) {
-    if (s == 0 && options.first_from_mid) {
+    if (s < num_preferred) {
+      start = preferred[static_cast<std::size_t>(s)];
+    } else if (s == 0 && options.first_from_mid) {
       start = mid_limits(robot);
     } else {
       for (int j = 0; j < n; ++j) {

@@ -34,6 +34,7 @@ enum class StreamDomain : std::uint64_t {
   kSolveLatents,        // IkSolver::solve; index: the pose's hash
   kNewtonStarts,        // Newton–Raphson random starts; index: the pose's hash
   kPlotLatents,         // `innik plot latents`: the seeds drawn for the picture
+  kLookupTable,         // the configurations of a pose-feature lookup table
 };
 
 // The seed of stream `index` of `domain` under the user's `seed`.

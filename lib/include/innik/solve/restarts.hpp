@@ -10,10 +10,12 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
 #include "innik/robot/kinematics.hpp"
+#include "innik/solve/refine.hpp"
 #include "innik/solve/solutions.hpp"
 
 namespace innik {
@@ -35,6 +37,14 @@ class LocalIk {
   // From start (dof, rad) towards target (pose_dim values); the result
   // (within the robot's limits) goes to theta (dof; may not alias start).
   virtual LocalRun run(const double* target, const double* start, double* theta) const = 0;
+  // Starts the method brings for target, best first (a lookup table's
+  // nearest rows: lookup_ik.hpp), tried before the loop's own; k is the
+  // number of distinct solutions wanted. Default: none.
+  virtual std::vector<Eigen::VectorXd> preferred_starts(const double* target, int k) const {
+    (void)target;
+    (void)k;
+    return {};
+  }
 };
 
 // The local methods (each in its own source file under lib/src/solve/).
@@ -51,6 +61,12 @@ std::unique_ptr<LocalIk> make_newton_ik(std::shared_ptr<const Robot> robot, doub
 std::unique_ptr<LocalIk> make_slsqp_ik(std::shared_ptr<const Robot> robot, double tolerance,
                                        int max_evaluations = 200);
 
+// refine() with options (its backend, seed pull, tolerance, iterations),
+// bounded by the robot's limits. Throws std::invalid_argument naming
+// "robot" (null) or the invalid option.
+std::unique_ptr<LocalIk> make_refine_ik(std::shared_ptr<const Robot> robot,
+                                        const RefineOptions& options);
+
 struct RestartOptions {
   // Distinct converged solutions wanted, >= 1.
   int k = 1;
@@ -66,7 +82,8 @@ struct RestartOptions {
   double distinct = 1e-2;
   // First start at the mid-limit configuration (0 for an unbounded joint),
   // as TRAC-IK's benchmark seeds every solver; then uniform within the
-  // limits ([-π, π] for an unbounded joint).
+  // limits ([-π, π] for an unbounded joint). A method's preferred starts
+  // (LocalIk::preferred_starts) come first and replace the mid-limit one.
   bool first_from_mid = true;
   std::uint64_t seed = 0;
 
