@@ -15,6 +15,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace fs = std::filesystem;
@@ -130,7 +131,8 @@ int count(const std::string& s, const std::string& what) {
   return n;
 }
 
-// The numbers of attribute attr in the elements of class css_class.
+// The values of attribute attr in the elements of class css_class that have
+// it.
 std::vector<std::string> attributes(const std::string& svg, const std::string& css_class,
                                     const std::string& attr) {
   std::vector<std::string> values;
@@ -138,7 +140,9 @@ std::vector<std::string> attributes(const std::string& svg, const std::string& c
   for (std::size_t at = svg.find(mark); at != std::string::npos; at = svg.find(mark, at + 1)) {
     const std::size_t begin = svg.rfind('<', at), end = svg.find('>', at);
     const std::string element = svg.substr(begin, end - begin);
-    const std::size_t a = element.find(" " + attr + "=\"") + attr.size() + 3;
+    const std::size_t found = element.find(" " + attr + "=\"");
+    if (found == std::string::npos) continue;  // an element of the class without it
+    const std::size_t a = found + attr.size() + 3;
     values.push_back(element.substr(a, element.find('"', a) - a));
   }
   return values;
@@ -207,6 +211,78 @@ TEST_F(PlotTest, SolutionsDrawsEveryArmTwiceSeedAndRefined) {
   int files = 0;
   for (const auto& e : fs::directory_iterator(dir_)) files += e.path().extension() == ".svg";
   EXPECT_EQ(files, 1);
+  if (have_rsvg()) expect_renders(out);
+}
+
+// The points "x,y x,y ..." of a polyline attribute.
+std::vector<std::pair<double, double>> vertices(const std::string& points) {
+  std::vector<std::pair<double, double>> out;
+  std::stringstream in(points);
+  std::string pair;
+  while (in >> pair) {
+    const std::size_t comma = pair.find(',');
+    out.emplace_back(std::stod(pair.substr(0, comma)), std::stod(pair.substr(comma + 1)));
+  }
+  return out;
+}
+
+// A spatial arm (Panda, 7 joints): k arms in each of two views, each a
+// polyline through base, 7 joint origins and tip (9 vertices); every tip on
+// the target ring; the views share their x axis 500 px apart; the target
+// frame's axes point as its quaternion says, at the scale of the views.
+TEST_F(PlotTest, SpatialSolutionsDrawTwoViewsOfEveryArmAndTheTargetFrame) {
+  const fs::path out = dir_ / "panda.svg";
+  // Target (0.4, 0.2, 0.5) m, q = (0, 1, 0, 0): R = diag(1, -1, -1).
+  const CliRun r = innik("plot solutions --robot " + std::string(INNIK_SOURCE_DIR) +
+                         "/robots/panda.urdf --pose 0.4,0.2,0.5,0,1,0,0 -k 3 --out " +
+                         out.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string svg = read_file(out);
+  EXPECT_TRUE(well_formed_svg(svg));
+  EXPECT_NE(svg.find("3 of 3 solutions"), std::string::npos);
+  EXPECT_NE(svg.find("front view (x-z)"), std::string::npos);
+  EXPECT_NE(svg.find("top view (x-y)"), std::string::npos);
+  const auto arms = attributes(svg, "arm", "points");
+  ASSERT_EQ(arms.size(), 6u);  // 3 arms × 2 views, front first
+  const auto cx = attributes(svg, "target", "cx"), cy = attributes(svg, "target", "cy");
+  ASSERT_EQ(cx.size(), 2u);  // one ring per view
+  std::vector<std::vector<std::pair<double, double>>> v;
+  for (const std::string& a : arms) v.push_back(vertices(a));
+  for (std::size_t i = 0; i < 6; ++i) {
+    ASSERT_EQ(v[i].size(), 9u) << arms[i];
+    const std::size_t view = i / 3;
+    EXPECT_EQ(v[i].front(), v[3 * view].front()) << "every arm starts at the base";
+    EXPECT_NEAR(v[i].back().first, std::stod(cx[view]), 0.011) << arms[i];
+    EXPECT_NEAR(v[i].back().second, std::stod(cy[view]), 0.011) << arms[i];
+  }
+  for (std::size_t i = 0; i < 3; ++i) {  // the same x in both views
+    for (std::size_t c = 0; c < 9; ++c) EXPECT_NEAR(v[i + 3][c].first - v[i][c].first, 500, 0.011);
+  }
+  // The frame: three axis polylines per view from the ring, x red, y green,
+  // z blue, 0.1 m long. x = +x in both views gives the scale in px per m.
+  std::vector<std::vector<std::pair<double, double>>> axis;
+  for (const std::string& a : attributes(svg, "target", "points")) {
+    axis.push_back(vertices(a));
+  }
+  ASSERT_EQ(axis.size(), 6u);
+  const double scale = (axis[0][1].first - axis[0][0].first) / 0.1;
+  ASSERT_GT(scale, 100);
+  for (std::size_t i = 0; i < 6; ++i) {  // each from its view's ring
+    ASSERT_EQ(axis[i].size(), 2u);
+    EXPECT_EQ(axis[i][0].first, std::stod(cx[i / 3]));
+    EXPECT_EQ(axis[i][0].second, std::stod(cy[i / 3]));
+  }
+  const double base_x = v[0].front().first, base_y = v[0].front().second;
+  EXPECT_NEAR(std::stod(cx[0]) - base_x, 0.4 * scale, 0.02);  // x = 0.4
+  EXPECT_NEAR(base_y - std::stod(cy[0]), 0.5 * scale, 0.02);  // front: z = 0.5 up
+  EXPECT_NEAR(base_y - std::stod(cy[1]), 0.2 * scale, 0.02);  // top: y = 0.2 up
+  // Front view: y axis (0, -1, 0) has no x–z extent, z axis (0, 0, -1)
+  // points down the page; top view: y axis points down, z none.
+  EXPECT_NEAR(axis[1][1].second - axis[1][0].second, 0, 0.011);
+  EXPECT_NEAR(axis[2][1].second - axis[2][0].second, 0.1 * scale, 0.02);
+  EXPECT_NEAR(axis[3][1].first - axis[3][0].first, 0.1 * scale, 0.02);
+  EXPECT_NEAR(axis[4][1].second - axis[4][0].second, 0.1 * scale, 0.02);
+  EXPECT_NEAR(axis[5][1].second - axis[5][0].second, 0, 0.011);
   if (have_rsvg()) expect_renders(out);
 }
 
