@@ -11,6 +11,7 @@
 #include <string>
 
 #include "innik/core/file_error.hpp"
+#include "innik/robot/urdf.hpp"
 
 namespace innik {
 namespace {
@@ -260,6 +261,47 @@ TEST_F(DatasetFile, LoadOrGenerateReusesOnlyMatchingCache) {
   const DataSplits c = load_or_generate_dataset(path_, arm, prior, small(6));
   EXPECT_NE(bytes_of(a.train.theta), bytes_of(c.train.theta));
   EXPECT_EQ(load_dataset(path_).seed, 6u);
+}
+
+// A URDF chain's cache: its id ("urdf[...]", the file's hash) cannot
+// rebuild the chain, so the cache is read with the robot given. A second
+// run reuses it (a valid cache edited in between is served as edited);
+// another URDF (the same chain, one comment more: another hash) refuses it
+// by name and replaces it.
+TEST_F(DatasetFile, UrdfChainCacheReusedOnlyForItsOwnUrdf) {
+  const std::string panda_path = std::string(INNIK_SOURCE_DIR) + "/robots/panda.urdf";
+  const auto panda = load_urdf(panda_path);
+  const JointPrior prior = JointPrior::uniform(panda->lower_limits(), panda->upper_limits());
+  DatasetOptions o = small(5);
+  DataSplits first = load_or_generate_dataset(path_, *panda, prior, o);
+  EXPECT_EQ(load_dataset(path_, *panda).robot_id, panda->id());
+  first.train.theta(0, 0) += 0.125;  // still a valid cache of these settings
+  save_dataset(path_, first);
+  const DataSplits second = load_or_generate_dataset(path_, *panda, prior, o);
+  EXPECT_TRUE(bytes_of(second.train.theta) == bytes_of(first.train.theta)) << "not reused";
+  EXPECT_EQ(second.prior.kind(), PriorKind::kUniform);
+
+  const std::string other_path = ::testing::TempDir() + "innik_dataset_other_panda.urdf";
+  {
+    std::ifstream in(panda_path, std::ios::binary);
+    std::ofstream out(other_path, std::ios::binary);
+    out << in.rdbuf() << "<!-- another file -->\n";
+  }
+  const auto other = load_urdf(other_path);
+  std::remove(other_path.c_str());
+  ASSERT_NE(other->id(), panda->id());
+  try {
+    load_dataset(path_, *other);
+    ADD_FAILURE() << "another URDF's cache was accepted";
+  } catch (const FileError& e) {
+    EXPECT_THAT(e.what(), HasSubstr(panda->id()));
+    EXPECT_THAT(e.what(), HasSubstr(other->id()));
+  }
+  const DataSplits third = load_or_generate_dataset(path_, *other, prior, o);
+  EXPECT_TRUE(bytes_of(third.train.theta) != bytes_of(first.train.theta)) << "reused";
+  EXPECT_EQ(load_dataset(path_, *other).robot_id, other->id());
+  // The id alone still cannot rebuild the chain.
+  EXPECT_THROW(load_dataset(path_), FileError);
 }
 
 // A file that is not a cache (a model named by mistake) is refused and left

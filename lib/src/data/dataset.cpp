@@ -158,15 +158,42 @@ void save_dataset(const std::string& path, const DataSplits& data) {
   file.metadata["format_version"] = kFormatVersion;
   file.metadata["robot"] = data.robot_id;
   file.metadata["seed"] = std::to_string(data.seed);
+  // A uniform prior is not the Gaussian its four vectors would rebuild
+  // (files without the key are Gaussian, as every file before it).
+  if (data.prior.kind() == PriorKind::kUniform) file.metadata["prior_kind"] = "uniform";
   file.metadata["checksum"] = std::to_string(detail::dataset_cache_checksum(file));
   detail::save_safetensors(path, file);
 }
+
+namespace {
+DataSplits decode_dataset_for(std::string_view bytes, const std::string& path, const Robot* known,
+                              bool* other_robot);
+}  // namespace
 
 DataSplits load_dataset(const std::string& path) {
   return decode_dataset(detail::read_whole_file(path), path);
 }
 
+DataSplits load_dataset(const std::string& path, const Robot& robot) {
+  return decode_dataset(detail::read_whole_file(path), path, robot);
+}
+
 DataSplits decode_dataset(std::string_view bytes, const std::string& path) {
+  return decode_dataset_for(bytes, path, nullptr, nullptr);
+}
+
+DataSplits decode_dataset(std::string_view bytes, const std::string& path, const Robot& robot) {
+  return decode_dataset_for(bytes, path, &robot, nullptr);
+}
+
+namespace {
+
+// decode_dataset with the shapes of `known` (its id must be the file's), or
+// of the robot rebuilt from the file's id when known is null. A file of
+// another robot throws, or, when other_robot is not null, sets it and
+// returns nothing more than the file's metadata.
+DataSplits decode_dataset_for(std::string_view bytes, const std::string& path, const Robot* known,
+                              bool* other_robot) {
   const detail::TensorFile file = detail::decode_safetensors(bytes, path);
   if (metadata(file, "format", path) != kFormatName) {
     throw FileError(path, "not an innik dataset cache (format is not " + std::string(kFormatName) + ")");
@@ -187,17 +214,39 @@ DataSplits decode_dataset(std::string_view bytes, const std::string& path) {
     throw FileError(path, "bad metadata: seed " + detail::quote(seed) + " is not a 64-bit unsigned integer");
   }
   out.seed = std::stoull(seed);
-  std::unique_ptr<Robot> robot;
-  try {
-    robot = robot_from_id(out.robot_id);
-  } catch (const std::invalid_argument& e) {
-    throw FileError(path, std::string("bad metadata: ") + e.what());
+  std::unique_ptr<Robot> rebuilt;
+  if (known && out.robot_id != known->id()) {
+    if (other_robot) {
+      *other_robot = true;
+      return out;
+    }
+    throw FileError(path, "made for robot " + detail::quote(out.robot_id) + ", not " +
+                              detail::quote(known->id()));
   }
+  if (!known) {
+    try {
+      rebuilt = robot_from_id(out.robot_id);
+    } catch (const std::invalid_argument& e) {
+      throw FileError(path, std::string("bad metadata: ") + e.what());
+    }
+  }
+  const Robot* robot = known ? known : rebuilt.get();
   // Every shape must be the robot's, or rows would be read as another arm's.
   const int dof = robot->dof(), m = robot->pose_dim();
+  const auto kind = file.metadata.find("prior_kind");
+  const bool uniform = kind != file.metadata.end() && kind->second == "uniform";
+  if (kind != file.metadata.end() && !uniform) {
+    throw FileError(path, "bad metadata: prior_kind " + detail::quote(kind->second) + " is not uniform");
+  }
   try {
-    out.prior = JointPrior(read_vector(file, "prior.mean", dof, path), read_vector(file, "prior.std", dof, path),
-                           read_vector(file, "prior.lower", dof, path), read_vector(file, "prior.upper", dof, path));
+    const Eigen::VectorXd mean = read_vector(file, "prior.mean", dof, path),
+                          std = read_vector(file, "prior.std", dof, path),
+                          lower = read_vector(file, "prior.lower", dof, path),
+                          upper = read_vector(file, "prior.upper", dof, path);
+    out.prior = uniform ? JointPrior::uniform(lower, upper) : JointPrior(mean, std, lower, upper);
+    if (uniform && (out.prior.mean() != mean || out.prior.std() != std)) {
+      throw std::invalid_argument("the uniform prior's mean and std are not those of its limits");
+    }
   } catch (const std::invalid_argument& e) {
     throw FileError(path, std::string("bad prior: ") + e.what());
   }
@@ -218,12 +267,18 @@ DataSplits decode_dataset(std::string_view bytes, const std::string& path) {
   return out;
 }
 
+}  // namespace
+
 DataSplits load_or_generate_dataset(const std::string& path, const Robot& robot,
                                     const JointPrior& prior, const DatasetOptions& options) {
   if (!path.empty()) {
     try {
-      DataSplits cached = load_dataset(path);
-      if (cached.robot_id == robot.id() && cached.seed == options.seed &&
+      // With the robot given, a URDF chain's cache is read too (its id
+      // cannot rebuild the chain); another robot's cache is replaced.
+      bool other_robot = false;
+      DataSplits cached =
+          decode_dataset_for(detail::read_whole_file(path), path, &robot, &other_robot);
+      if (!other_robot && cached.seed == options.seed &&
           same_prior(cached.prior, prior) &&
           cached.train.size() == options.samples - options.validation - options.test &&
           cached.validation.size() == options.validation && cached.test.size() == options.test) {

@@ -63,6 +63,13 @@ DataSplits load_dataset(const std::string& path);
 // The same from bytes in memory (fuzzing, tests); path_for_errors names the
 // source in messages.
 DataSplits decode_dataset(std::string_view bytes, const std::string& path_for_errors);
+// The same for a cache of `robot`, whose id need not rebuild it (a URDF
+// chain's "urdf[...]" holds the file's hash, not its content): the shapes
+// are robot's, and a file made for another robot id throws FileError
+// naming both ids.
+DataSplits load_dataset(const std::string& path, const Robot& robot);
+DataSplits decode_dataset(std::string_view bytes, const std::string& path_for_errors,
+                          const Robot& robot);
 
 // Loads `path` when it holds exactly the dataset that these arguments would
 // generate, otherwise generates it and (when path is not empty) writes it.
