@@ -11,7 +11,6 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
-#include "density/fit_data.hpp"
 #include "innik/core/random_streams.hpp"
 
 namespace innik {

@@ -2,7 +2,7 @@
 // after the INN's θ̂): minimise ½‖fk(θ) − pose‖² from the seed with
 // Levenberg–Marquardt and the robot's analytic Jacobian.
 //
-// Ceres stays behind refine.cpp; this header needs only the standard library.
+// Ceres stays behind refine_backends.cpp; this header needs only the standard library.
 #pragma once
 
 #include <string>

@@ -56,7 +56,7 @@ class IkSolver {
 
   // The same into out, reusing its memory and ws's: the hot path for many
   // calls on one thread. With a marginal density, a planar pose and 3–7
-  // joints (TinySolver's fixed sizes, refine.cpp), a call with the k of the
+  // joints (TinySolver's fixed sizes, refine_backends.cpp), a call with the k of the
   // previous one allocates nothing (tests/solve/no_alloc_test.cpp).
   void solve(const Eigen::VectorXd& pose, int k, Solutions& out, SolveWorkspace& ws) const;
 
