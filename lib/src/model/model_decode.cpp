@@ -36,7 +36,6 @@ using detail::layer_name;
 using detail::perm_name;
 using detail::quote;
 using detail::shape_text;
-using detail::subnet;
 using detail::Tensor;
 using detail::TensorFile;
 using detail::TensorSpec;
@@ -203,21 +202,14 @@ class Decoder {
   Inn<float> inn(const InnConfig& config) const {
     Inn<float> inn(config);
     float* params = inn.params().data();
-    for (std::size_t k = 0; k < inn.layout().size(); ++k) {
-      for (const int j : {1, 2}) {
-        const auto& layers = subnet(inn.layout()[k], j).layers();
-        for (std::size_t l = 0; l < layers.size(); ++l) {
-          const DenseLayout& d = layers[l];
-          const int b = static_cast<int>(k), ll = static_cast<int>(l);
-          const std::vector<float> w =
-              detail::read_f32(file_, layer_name(b, j, ll, "weight"), {d.in, d.out}, path_);
-          const std::vector<float> bias =
-              detail::read_f32(file_, layer_name(b, j, ll, "bias"), {d.out}, path_);
-          std::copy(w.begin(), w.end(), params + d.w_offset);
-          std::copy(bias.begin(), bias.end(), params + d.b_offset);
-        }
-      }
-    }
+    detail::for_each_layer(inn.layout(), [&](int b, int j, int l, const DenseLayout& d) {
+      const std::vector<float> w =
+          detail::read_f32(file_, layer_name(b, j, l, "weight"), {d.in, d.out}, path_);
+      const std::vector<float> bias =
+          detail::read_f32(file_, layer_name(b, j, l, "bias"), {d.out}, path_);
+      std::copy(w.begin(), w.end(), params + d.w_offset);
+      std::copy(bias.begin(), bias.end(), params + d.b_offset);
+    });
     const int n = config.dim;
     std::vector<std::vector<int>> perms;
     for (int k = 0; k + 1 < config.blocks; ++k) {

@@ -24,7 +24,6 @@ namespace {
 using detail::kModelFormatName;
 using detail::layer_name;
 using detail::perm_name;
-using detail::subnet;
 using detail::TensorFile;
 using nlohmann::json;
 
@@ -119,19 +118,12 @@ std::string encode_model(const IkModel& model) {
   }
 
   TensorFile file;
-  for (std::size_t k = 0; k < inn.layout().size(); ++k) {
-    for (const int j : {1, 2}) {
-      const auto& layers = subnet(inn.layout()[k], j).layers();
-      for (std::size_t l = 0; l < layers.size(); ++l) {
-        const DenseLayout& d = layers[l];
-        const int b = static_cast<int>(k), ll = static_cast<int>(l);
-        file.tensors[layer_name(b, j, ll, "weight")] =
-            detail::make_tensor(params.data() + d.w_offset, {d.in, d.out});
-        file.tensors[layer_name(b, j, ll, "bias")] =
-            detail::make_tensor(params.data() + d.b_offset, {d.out});
-      }
-    }
-  }
+  detail::for_each_layer(inn.layout(), [&](int b, int j, int l, const DenseLayout& d) {
+    file.tensors[layer_name(b, j, l, "weight")] =
+        detail::make_tensor(params.data() + d.w_offset, {d.in, d.out});
+    file.tensors[layer_name(b, j, l, "bias")] =
+        detail::make_tensor(params.data() + d.b_offset, {d.out});
+  });
   const int n = inn.dim();
   for (std::size_t k = 0; k < inn.permutations().size(); ++k) {
     const auto& perm = inn.permutations()[k];

@@ -90,8 +90,18 @@ inline std::string layer_name(int block, int net, int layer, const char* part) {
 
 inline std::string perm_name(int k) { return "perm" + std::to_string(k); }
 
-inline const Mlp& subnet(const CouplingLayout& block, int net) {
-  return net == 1 ? block.net1 : block.net2;
+// Calls fn(block, net, layer, dense) for every dense layer of the coupling
+// blocks, in the file's naming: net 1 and 2 (CouplingLayout::net1, net2).
+template <typename Layout, typename Fn>
+void for_each_layer(const std::vector<Layout>& blocks, Fn fn) {
+  for (std::size_t k = 0; k < blocks.size(); ++k) {
+    for (const int j : {1, 2}) {
+      const auto& layers = (j == 1 ? blocks[k].net1 : blocks[k].net2).layers();
+      for (std::size_t l = 0; l < layers.size(); ++l) {
+        fn(static_cast<int>(k), j, static_cast<int>(l), layers[l]);
+      }
+    }
+  }
 }
 
 // What a tensor of the model must look like.
