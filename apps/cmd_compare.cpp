@@ -17,11 +17,11 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "compare_robot.hpp"
-#include "lookup_option.hpp"
 #include "innik/eval/solution_metrics.hpp"
 #include "innik/solve/lookup.hpp"
 #include "innik/solve/newton.hpp"
 #include "innik/solve/solver.hpp"
+#include "lookup_option.hpp"
 
 namespace innik::cli {
 namespace {
@@ -243,10 +243,12 @@ void add_compare_command(CLI::App& app) {
   json->excludes(csv);
   csv->excludes(json);
   cmd->callback([a, r, cmd] {
-    if (r->robot.urdf.empty() == a->model.empty()) {
-      throw std::invalid_argument("compare: give exactly one of --model and --robot");
+    if (r->robot.urdf.empty() && a->model.empty()) {
+      throw std::invalid_argument("compare: give --model, --robot, or both (a spatial model)");
     }
     if (r->robot.urdf.empty()) return run_compare(*a);
+    r->model = a->model;  // a learned model of that robot: one more row
+    r->temperature = a->temperature;
     if (cmd->count("--poses")) r->targets = static_cast<int>(a->poses);
     if (cmd->count("-k")) r->k = a->k;
     r->seed = a->seed;

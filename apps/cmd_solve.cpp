@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "innik/eval/spatial_errors.hpp"
 #include "innik/solve/solver.hpp"
 #include "lookup_option.hpp"
 #include "solve_robot.hpp"
@@ -21,11 +22,15 @@ struct SolveArgs {
   double seed_pull = 0, tolerance = 1e-9;
   bool no_refine = false, json = false;
   double temperature = 1.0;
+  RobotArgs robot;  // a spatial model's URDF
 };
 
 void run_solve(const SolveArgs& a) {
-  auto model = std::make_shared<IkModel>(load_model(a.model));
-  const Eigen::VectorXd pose = parse_pose(a.pose, model->pose_dim());
+  const bool spatial = !a.robot.urdf.empty();
+  const std::shared_ptr<const SpatialChain> chain = spatial ? load_robot(a.robot) : nullptr;
+  auto model = std::make_shared<IkModel>(load_model(a.model, chain));
+  const Eigen::VectorXd pose =
+      spatial ? parse_spatial_pose(a.pose, *chain) : parse_pose(a.pose, model->pose_dim());
   SolveOptions o;
   o.refine_seeds = !a.no_refine;
   o.refine.backend = refine_backend_from_name(a.backend);
@@ -45,6 +50,7 @@ void run_solve(const SolveArgs& a) {
   }
   if (a.json) {
     nlohmann::json rows = nlohmann::json::array();
+    const JointPrior* limits = model->prior().has_limits() ? &model->prior() : nullptr;
     for (const Solution& x : s.solutions) {
       rows.push_back({{"seed", to_json(x.seed)},
                       {"seed_error", x.seed_error},
@@ -53,6 +59,14 @@ void run_solve(const SolveArgs& a) {
                       {"converged", x.converged},
                       {"iterations", x.iterations},
                       {"seconds", x.seconds}});
+      if (spatial) {
+        // Position (m) and rotation (rad) errors apart, and the limits check.
+        const SpatialErrorStats e =
+            spatial_error_stats(*chain, x.joints.transpose(), pose.transpose(), limits);
+        rows.back()["position_error"] = e.position.mean;
+        if (e.rotation.mean >= 0) rows.back()["rotation_error"] = e.rotation.mean;
+        rows.back()["within_limits"] = e.within_limits == 1.0;
+      }
     }
     nlohmann::json j = {{"model", a.model},
                         {"pose", to_json(pose)},
@@ -95,8 +109,8 @@ void add_solve_command(CLI::App& app) {
   auto* model = cmd->add_option("--model", a->model, "Model file");
   // Model-free on a URDF arm (solve_robot.cpp).
   add_robot_options(cmd, &r->robot, false);
-  auto* solver = cmd->add_option("--solver", r->solver,
-                                 "With --robot: bounded-lm, newton, slsqp, kdl-nr-jl, kdl-lma, lookup");
+  auto* solver = cmd->add_option(
+      "--solver", r->solver, "With --robot: bounded-lm, newton, slsqp, kdl-nr-jl, kdl-lma, lookup");
   auto* cap = cmd->add_option("--time-cap-ms", r->time_cap_ms,
                               "With --robot: time for the k solutions (ms)");
   model->excludes(solver)->excludes(cap);
@@ -105,13 +119,15 @@ void add_solve_command(CLI::App& app) {
       ->required();
   cmd->add_option("-k", a->k, "Number of solutions")->check(CLI::Range(1, kMaxSolutions));
   cmd->add_option("--seed", a->seed, "Seed of the latent draws")->check(CLI::NonNegativeNumber);
-  auto* backend =
-      cmd->add_option("--backend", a->backend, "Refinement: tiny (ceres::TinySolver), ceres, bounded (with --robot: bounded-lm and lookup only)");
+  auto* backend = cmd->add_option("--backend", a->backend,
+                                  "Refinement: tiny (ceres::TinySolver), ceres, bounded (with "
+                                  "--robot: bounded-lm and lookup only)");
   auto* pull = cmd->add_option("--seed-pull", a->seed_pull,
                                "Weight of a pull towards each seed (diversity)");
   cmd->add_option("--tolerance", a->tolerance, "Converged when the error is below this");
   // Refinement settings without refinement are a mistake, not a no-op.
-  cmd->add_flag("--no-refine", a->no_refine, "The INN's seeds only (with --robot: --solver lookup's table rows)")
+  cmd->add_flag("--no-refine", a->no_refine,
+                "The INN's seeds only (with --robot: --solver lookup's table rows)")
       ->excludes(backend)
       ->excludes(pull);
   cmd->add_option("--temperature", a->temperature,
@@ -119,10 +135,19 @@ void add_solve_command(CLI::App& app) {
   cmd->add_flag("--json", a->json, "Print JSON");
   cmd->callback([a, r, cmd] {
     const bool has_robot = !r->robot.urdf.empty();
-    if (has_robot == !a->model.empty()) {
-      throw std::invalid_argument("solve: give exactly one of --model and --robot");
+    if (!has_robot && a->model.empty()) {
+      throw std::invalid_argument("solve: give --model, --robot, or both (a spatial model)");
     }
-    if (!has_robot) return run_solve(*a);
+    if (!a->model.empty()) {
+      if (has_robot) {
+        // A spatial model: its limits bound the refinement, and success is
+        // 1e-6 m and rad unless --tolerance says otherwise.
+        a->robot = r->robot;
+        if (!cmd->count("--backend")) a->backend = "bounded";
+        if (!cmd->count("--tolerance")) a->tolerance = 1e-6;
+      }
+      return run_solve(*a);
+    }
     r->pose = a->pose;
     r->k = a->k;
     r->seed = a->seed;

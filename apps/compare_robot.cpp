@@ -6,10 +6,23 @@
 #include <sstream>
 
 #include "innik/eval/bench_ik.hpp"
+#include "innik/model/model.hpp"
 #include "innik/solve/model_free.hpp"
+#include "innik/solve/model_seeded_ik.hpp"
 #include "lookup_option.hpp"
 
 namespace innik::cli {
+namespace {
+
+// What a learned seeder holds: its float weights (lookup's figure is its
+// table and k-d tree).
+std::size_t model_bytes(const IkModel& model) {
+  const auto params =
+      model.conditional() ? model.conditional()->num_params() : model.inn().num_params();
+  return static_cast<std::size_t>(params) * sizeof(float);
+}
+
+}  // namespace
 
 void run_compare_robot(const CompareRobotArgs& a) {
   const auto robot = load_robot(a.robot);
@@ -21,10 +34,20 @@ void run_compare_robot(const CompareRobotArgs& a) {
   std::string name;
   while (std::getline(names, name, ',')) {
     try {
-      locals.push_back(make_model_free_ik(name, robot, a.tolerance, a.time_cap_ms * 1e-3, a.lookup));
+      locals.push_back(
+          make_model_free_ik(name, robot, a.tolerance, a.time_cap_ms * 1e-3, a.lookup));
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(std::string("--solvers: ") + e.what());
     }
+  }
+  std::shared_ptr<const IkModel> model;
+  if (!a.model.empty()) {
+    model = std::make_shared<const IkModel>(load_model(a.model, robot));
+    ModelSeedOptions o;
+    o.starts_per_k = a.lookup.starts_per_k;  // as many starts as lookup's
+    o.temperature = a.temperature;
+    o.seed = a.seed;
+    locals.push_back(make_model_seeded_ik(model, a.tolerance, o));
   }
   const auto targets = bench_ik_targets(*robot, a.targets, a.seed);
   std::vector<DistinctRow> rows;
@@ -51,6 +74,7 @@ void run_compare_robot(const CompareRobotArgs& a) {
         j.back()["table_rows"] = t->size();
         j.back()["memory_bytes"] = t->memory_bytes();
       }
+      if (model && i + 1 == locals.size()) j.back()["memory_bytes"] = model_bytes(*model);
     }
     std::cout << j.dump(2) << "\n";
     return;
@@ -60,16 +84,20 @@ void run_compare_robot(const CompareRobotArgs& a) {
       "tolerance %.0e\n",
       a.robot.urdf.c_str(), a.targets, static_cast<unsigned long long>(a.seed), a.k, a.time_cap_ms,
       a.tolerance);
-  std::printf("%-12s %8s %8s %9s %9s %9s %11s %11s %9s\n", "solver", "success", "all k", "found/k",
+  std::printf("%-17s %8s %8s %9s %9s %9s %11s %11s %9s\n", "solver", "success", "all k", "found/k",
               "median ms", "p99 ms", "max pos m", "max rot rad", "diversity");
   for (const DistinctRow& r : rows) {
-    std::printf("%-12s %7.1f%% %7.1f%% %6.2f/%-2d %9.4f %9.4f %11.2e %11.2e %9.3f\n",
+    std::printf("%-17s %7.1f%% %7.1f%% %6.2f/%-2d %9.4f %9.4f %11.2e %11.2e %9.3f\n",
                 r.solver.c_str(), 100 * r.success, 100 * r.all_k, r.mean_found, r.k, r.median_ms,
                 r.p99_ms, r.max_position_error, r.max_rotation_error, r.diversity);
   }
   for (const auto& local : locals) {
     const std::string line = lookup_memory_line(*local);
     if (!line.empty()) std::printf("%s\n", line.c_str());
+  }
+  if (model) {
+    std::printf("model: %s, %.2f MB (float weights)\n", a.model.c_str(),
+                static_cast<double>(model_bytes(*model)) / 1e6);
   }
 }
 

@@ -17,6 +17,10 @@ struct CompareRobotArgs {
   std::uint64_t seed = 0;
   std::string solvers = "bounded-lm,newton,slsqp,kdl-lma,lookup";
   PoseTableOptions lookup;
+  // A learned model of the same robot (--model): one more row, its seeds
+  // in front of the bounded LM (solve/model_seeded_ik.hpp).
+  std::string model;
+  double temperature = 1.0;
   bool json = false;
 };
 

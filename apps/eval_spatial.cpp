@@ -25,6 +25,10 @@ void print_spatial_eval(const std::shared_ptr<const IkModel>& model, const Datas
   SolveOptions o;
   o.seed = a.seed;
   o.temperature = a.temperature;
+  // Spatial success (docs/spatial.md): 1e-6 m and rad with every joint
+  // within its limits, which the bounded LM keeps.
+  o.refine.backend = RefineBackend::kBoundedLM;
+  o.refine.tolerance = 1e-6;
   const IkSolver solver(model, o);
   const Eigen::Index P = a.poses > 0 ? std::min<Eigen::Index>(a.poses, test.size()) : test.size();
   const RowMatrixXd poses = test.pose.topRows(P);

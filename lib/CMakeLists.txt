@@ -45,6 +45,7 @@ add_library(innik
   src/solve/restarts.cpp
   src/solve/bounded_lm_ik.cpp
   src/solve/lookup_ik.cpp
+  src/solve/model_seeded_ik.cpp
   src/solve/refine_ik.cpp
   src/solve/slsqp_ik.cpp
   src/solve/kdl_ik.cpp
