@@ -17,11 +17,11 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "compare_robot.hpp"
-#include "lookup_option.hpp"
 #include "innik/eval/solution_metrics.hpp"
 #include "innik/solve/lookup.hpp"
 #include "innik/solve/newton.hpp"
 #include "innik/solve/solver.hpp"
+#include "lookup_option.hpp"
 
 namespace innik::cli {
 namespace {

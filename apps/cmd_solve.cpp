@@ -95,8 +95,8 @@ void add_solve_command(CLI::App& app) {
   auto* model = cmd->add_option("--model", a->model, "Model file");
   // Model-free on a URDF arm (solve_robot.cpp).
   add_robot_options(cmd, &r->robot, false);
-  auto* solver = cmd->add_option("--solver", r->solver,
-                                 "With --robot: bounded-lm, newton, slsqp, kdl-nr-jl, kdl-lma, lookup");
+  auto* solver = cmd->add_option(
+      "--solver", r->solver, "With --robot: bounded-lm, newton, slsqp, kdl-nr-jl, kdl-lma, lookup");
   auto* cap = cmd->add_option("--time-cap-ms", r->time_cap_ms,
                               "With --robot: time for the k solutions (ms)");
   model->excludes(solver)->excludes(cap);
@@ -105,13 +105,15 @@ void add_solve_command(CLI::App& app) {
       ->required();
   cmd->add_option("-k", a->k, "Number of solutions")->check(CLI::Range(1, kMaxSolutions));
   cmd->add_option("--seed", a->seed, "Seed of the latent draws")->check(CLI::NonNegativeNumber);
-  auto* backend =
-      cmd->add_option("--backend", a->backend, "Refinement: tiny (ceres::TinySolver), ceres, bounded (with --robot: bounded-lm and lookup only)");
+  auto* backend = cmd->add_option("--backend", a->backend,
+                                  "Refinement: tiny (ceres::TinySolver), ceres, bounded (with "
+                                  "--robot: bounded-lm and lookup only)");
   auto* pull = cmd->add_option("--seed-pull", a->seed_pull,
                                "Weight of a pull towards each seed (diversity)");
   cmd->add_option("--tolerance", a->tolerance, "Converged when the error is below this");
   // Refinement settings without refinement are a mistake, not a no-op.
-  cmd->add_flag("--no-refine", a->no_refine, "The INN's seeds only (with --robot: --solver lookup's table rows)")
+  cmd->add_flag("--no-refine", a->no_refine,
+                "The INN's seeds only (with --robot: --solver lookup's table rows)")
       ->excludes(backend)
       ->excludes(pull);
   cmd->add_option("--temperature", a->temperature,

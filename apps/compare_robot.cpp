@@ -21,7 +21,8 @@ void run_compare_robot(const CompareRobotArgs& a) {
   std::string name;
   while (std::getline(names, name, ',')) {
     try {
-      locals.push_back(make_model_free_ik(name, robot, a.tolerance, a.time_cap_ms * 1e-3, a.lookup));
+      locals.push_back(
+          make_model_free_ik(name, robot, a.tolerance, a.time_cap_ms * 1e-3, a.lookup));
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(std::string("--solvers: ") + e.what());
     }

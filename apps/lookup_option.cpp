@@ -5,13 +5,15 @@
 namespace innik::cli {
 
 std::vector<CLI::Option*> add_lookup_options(CLI::App* cmd, PoseTableOptions* options) {
-  auto* rows = cmd->add_option("--lookup-rows", options->rows,
-                  "lookup: configurations in the pose-feature table (uniform within limits)")
-      ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 31));
-  auto* length = cmd->add_option("--lookup-length", options->length,
-                  "lookup: metres that weigh as one unit of rotation column (default: the "
-                  "robot's reach)")
-      ->check(CLI::PositiveNumber);
+  auto* rows =
+      cmd->add_option("--lookup-rows", options->rows,
+                      "lookup: configurations in the pose-feature table (uniform within limits)")
+          ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 31));
+  auto* length =
+      cmd->add_option("--lookup-length", options->length,
+                      "lookup: metres that weigh as one unit of rotation column (default: the "
+                      "robot's reach)")
+          ->check(CLI::PositiveNumber);
   return {rows, length};
 }
 

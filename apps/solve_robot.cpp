@@ -39,9 +39,11 @@ std::unique_ptr<LocalIk> make_local(const SolveRobotArgs& a,
   const bool ours = a.solver == "bounded-lm" || a.solver == "lookup";
   const bool refine_settings = !a.backend.empty() || a.seed_pull_given;
   if (!ours && (refine_settings || a.no_refine)) {
-    throw std::invalid_argument(
-        std::string(a.no_refine ? "--no-refine" : !a.backend.empty() ? "--backend" : "--seed-pull") +
-        ": only --solver bounded-lm or lookup take it; " + a.solver + " has its own local method");
+    throw std::invalid_argument(std::string(a.no_refine          ? "--no-refine"
+                                            : !a.backend.empty() ? "--backend"
+                                                                 : "--seed-pull") +
+                                ": only --solver bounded-lm or lookup take it; " + a.solver +
+                                " has its own local method");
   }
   if (a.no_refine && a.solver != "lookup") {
     throw std::invalid_argument(
@@ -56,7 +58,8 @@ std::unique_ptr<LocalIk> make_local(const SolveRobotArgs& a,
   }
   RefineOptions ro;
   try {
-    ro.backend = a.backend.empty() ? RefineBackend::kBoundedLM : refine_backend_from_name(a.backend);
+    ro.backend =
+        a.backend.empty() ? RefineBackend::kBoundedLM : refine_backend_from_name(a.backend);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("--") + e.what());
   }

@@ -86,6 +86,15 @@ if(INNIK_NATIVE)
     # AVX-512 where the CPU has it: Eigen's float GEMM ran 3.7x faster than
     # with AVX2 on this project's machines (121 vs 33 GFLOP/s, 500x512x512).
     target_compile_options(innik PUBLIC -march=native)
+    # Hidden symbols, so that an executable never exports its Eigen template
+    # instances: KDL's shared library (Debian's, built for baseline x86-64:
+    # Eigen alignment 16, plain malloc) would otherwise bind its own calls
+    # of the same instances (PlainObjectBase::resize, assignment loops) to
+    # ours (alignment 64 with AVX-512, Eigen's offset-storing aligned
+    # malloc), and free what the other allocated: ChainIkSolverPos_LMA's
+    # destructor aborted with "double free or corruption" (bench-ik
+    # --solvers kdl-lma). innik is a static library; its API needs no export.
+    target_compile_options(innik PUBLIC -fvisibility=hidden -fvisibility-inlines-hidden)
     if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
       # GCC 12's own AVX-512 headers trip -Wmaybe-uninitialized inside Eigen
       # (_mm512_undefined_* self-initialisation, GCC bug 105593, fixed in 13).

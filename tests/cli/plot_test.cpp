@@ -233,9 +233,9 @@ std::vector<std::pair<double, double>> vertices(const std::string& points) {
 TEST_F(PlotTest, SpatialSolutionsDrawTwoViewsOfEveryArmAndTheTargetFrame) {
   const fs::path out = dir_ / "panda.svg";
   // Target (0.4, 0.2, 0.5) m, q = (0, 1, 0, 0): R = diag(1, -1, -1).
-  const CliRun r = innik("plot solutions --robot " + std::string(INNIK_SOURCE_DIR) +
-                         "/robots/panda.urdf --pose 0.4,0.2,0.5,0,1,0,0 -k 3 --out " +
-                         out.string());
+  const CliRun r =
+      innik("plot solutions --robot " + std::string(INNIK_SOURCE_DIR) +
+            "/robots/panda.urdf --pose 0.4,0.2,0.5,0,1,0,0 -k 3 --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string svg = read_file(out);
   EXPECT_TRUE(well_formed_svg(svg));

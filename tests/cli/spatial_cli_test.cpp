@@ -95,6 +95,18 @@ TEST(BenchIkCli, JsonHasOneRowPerSolver) {
   EXPECT_EQ(j.size(), 4u);  // and TRAC-IK's two published Panda rows
 }
 
+// KDL's LMA solver in the innik binary: it aborted in its destructor
+// ("double free or corruption") while the binary exported its Eigen
+// instances to KDL's library (lib/CMakeLists.txt, -fvisibility=hidden).
+TEST(BenchIkCli, KdlLmaRunsToTheEnd) {
+  const Outcome r = run_innik({"bench-ik", "--robot", kPanda, "--targets", "30", "--solvers",
+                               "kdl-lma,kdl-nr-jl", "--json"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j[0]["solver"], "kdl-lma+restarts");
+  EXPECT_EQ(j[1]["solver"], "kdl-nr-jl");
+}
+
 TEST(SolveRobotCli, SolutionsCarryTheirErrorsAndTheLimitsCheck) {
   // FK of Panda at its mid-limit configuration, rounded (so not exact).
   const Outcome r = run_innik({"solve", "--robot", kPanda, "--pose", "0.4,0.1,0.5,0,1,0,0", "-k",
@@ -121,8 +133,9 @@ TEST(SolveRobotCli, UnreachableTargetIsReportedNotFailed) {
 }
 
 nlohmann::json solve_json(std::vector<std::string> extra) {
-  std::vector<std::string> args{"solve", "--robot", kPanda, "--pose", "0.4,0.1,0.5,0,1,0,0",
-                                "--time-cap-ms", "200", "--json"};
+  std::vector<std::string> args{
+      "solve",         "--robot", kPanda,  "--pose", "0.4,0.1,0.5,0,1,0,0",
+      "--time-cap-ms", "200",     "--json"};
   args.insert(args.end(), extra.begin(), extra.end());
   const Outcome r = run_innik(args);
   EXPECT_EQ(r.status, 0) << r.err;
@@ -163,8 +176,8 @@ TEST(SolveRobotCli, BackendAndSeedPullAreHonoured) {
 // (joints = seed, 0 iterations, their own errors); the refined lookup's
 // first start is the nearest of them.
 TEST(SolveRobotCli, NoRefineGivesTheLookupRowsUnrefined) {
-  const auto rows = solve_json({"-k", "8", "--solver", "lookup", "--lookup-rows", "5000",
-                                "--no-refine"});
+  const auto rows =
+      solve_json({"-k", "8", "--solver", "lookup", "--lookup-rows", "5000", "--no-refine"});
   ASSERT_EQ(rows["solutions"].size(), 8u);
   double largest = 0;  // unrefined rows miss the target
   for (const auto& s : rows["solutions"]) {
@@ -194,7 +207,7 @@ TEST(SolveRobotCli, RefinementSettingsWithoutAMeaningAreRefused) {
   expect_rejected(with({"--solver", "newton", "--backend", "ceres"}), "--backend");
   expect_rejected(with({"--solver", "slsqp", "--seed-pull", "0.1"}), "--seed-pull");
   expect_rejected(with({"--solver", "kdl-lma", "--no-refine"}), "--no-refine");
-  expect_rejected(with({"--no-refine"}), "--no-refine");  // bounded-lm's random starts
+  expect_rejected(with({"--no-refine"}), "--no-refine");      // bounded-lm's random starts
   expect_rejected(with({"--backend", "tiny"}), "--backend");  // no bounds, Panda has limits
   expect_rejected(with({"--backend", "fast"}), "--backend");
   expect_rejected(with({"--seed-pull", "-1"}), "--seed-pull");
@@ -205,9 +218,9 @@ TEST(SolveRobotCli, RefinementSettingsWithoutAMeaningAreRefused) {
 
 // compare --robot's lookup row reports its table's size and memory.
 TEST(CompareRobotCli, LookupRowCarriesItsTableMemory) {
-  const Outcome r = run_innik({"compare", "--robot", kPanda, "--solvers", "bounded-lm,lookup",
-                               "--lookup-rows", "2000", "--poses", "5", "-k", "2",
-                               "--time-cap-ms", "20", "--json"});
+  const Outcome r =
+      run_innik({"compare", "--robot", kPanda, "--solvers", "bounded-lm,lookup", "--lookup-rows",
+                 "2000", "--poses", "5", "-k", "2", "--time-cap-ms", "20", "--json"});
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j.size(), 2u);

@@ -166,8 +166,9 @@ TEST(LookupIk, GivesKDistinctExactSolutions) {
     const Solutions s = solve_with_restarts(*local, target, o);
     const std::vector<Eigen::VectorXd> starts = local->preferred_starts(target.data(), o.k);
     ASSERT_EQ(starts.size(), 20u);  // starts_per_k · k
-    EXPECT_EQ(starts.front(),
-              lookup_table(*local)->theta().row(lookup_table(*local)->nearest(target, 1)[0]).transpose());
+    EXPECT_EQ(
+        starts.front(),
+        lookup_table(*local)->theta().row(lookup_table(*local)->nearest(target, 1)[0]).transpose());
     full += s.num_converged() == o.k;
     for (std::size_t i = 0; i < s.solutions.size(); ++i) {
       const Solution& x = s.solutions[i];

@@ -236,7 +236,8 @@ DataSplits decode_dataset_for(std::string_view bytes, const std::string& path, c
   const auto kind = file.metadata.find("prior_kind");
   const bool uniform = kind != file.metadata.end() && kind->second == "uniform";
   if (kind != file.metadata.end() && !uniform) {
-    throw FileError(path, "bad metadata: prior_kind " + detail::quote(kind->second) + " is not uniform");
+    throw FileError(path,
+                    "bad metadata: prior_kind " + detail::quote(kind->second) + " is not uniform");
   }
   try {
     const Eigen::VectorXd mean = read_vector(file, "prior.mean", dof, path),
@@ -278,8 +279,7 @@ DataSplits load_or_generate_dataset(const std::string& path, const Robot& robot,
       bool other_robot = false;
       DataSplits cached =
           decode_dataset_for(detail::read_whole_file(path), path, &robot, &other_robot);
-      if (!other_robot && cached.seed == options.seed &&
-          same_prior(cached.prior, prior) &&
+      if (!other_robot && cached.seed == options.seed && same_prior(cached.prior, prior) &&
           cached.train.size() == options.samples - options.validation - options.test &&
           cached.validation.size() == options.validation && cached.test.size() == options.test) {
         return cached;

@@ -128,8 +128,8 @@ class LookupIk final : public LocalIk {
   }
   std::vector<Eigen::VectorXd> preferred_starts(const double* target, int k) const override {
     const Robot& r = robot();
-    const std::int64_t want = static_cast<std::int64_t>(table_.options().starts_per_k) *
-                              std::max(1, k);
+    const std::int64_t want =
+        static_cast<std::int64_t>(table_.options().starts_per_k) * std::max(1, k);
     const int count = static_cast<int>(std::min<std::int64_t>(want, table_.size()));
     const Eigen::VectorXd pose = Eigen::Map<const Eigen::VectorXd>(target, r.pose_dim());
     std::vector<Eigen::VectorXd> starts;
