@@ -85,23 +85,8 @@ void check_train_paths(const TrainArgs& a, const std::string& checkpoint) {
   }
 }
 
-}  // namespace
-
-void run_train(const TrainArgs& a) {
-  if (a.out.empty()) throw std::invalid_argument("--out: a model file name is required");
-  const bool spatial = !a.robot.urdf.empty();
-  const std::shared_ptr<const Robot> robot = load_robot_or_paper_arm(a.robot, a.dof);
-  const JointPrior prior = robot_prior(a.prior, *robot, spatial);
-  if (spatial && a.method != "conditional" && robot->dof() - robot->pose_dim() < 1) {
-    // The ex-post INN maps θ to [pose, z] in one width: a full 6-D pose
-    // (7 numbers) leaves a 7-joint arm no latent dimension.
-    throw std::invalid_argument("--method " + a.method + ": " + robot->id() + " has " +
-                                std::to_string(robot->dof()) + " joints and a " +
-                                std::to_string(robot->pose_dim()) +
-                                "-number pose, no room for latents; use --position-only or "
-                                "--method conditional");
-  }
-
+// The training options --method and the other flags describe (no paths).
+TrainOptions train_options(const TrainArgs& a) {
   TrainOptions o;
   if (a.method == "conditional") {
     // Adam's settings below; run_train_conditional takes it from there.
@@ -130,16 +115,69 @@ void run_train(const TrainArgs& a) {
   o.adam.weight_decay = a.weight_decay;
   o.seed = a.seed;
   o.threads = a.threads;
+  set_optimizer(a.optimizer, o);
+  o.nlopt.batch = a.nlopt_batch;
+  o.nlopt.max_evaluations = a.nlopt_maxeval;
+  o.nlopt_rounds = a.nlopt_rounds;
+  return o;
+}
+
+// Stopped or failed runs end here: exit 130 after a stop, one error line
+// otherwise, each with the checkpoint to continue from.
+void check_finished(const TrainSummary& summary, const TrainArgs& a) {
+  const bool stopped = summary.termination == TrainTermination::kStopped ||
+                       summary.termination == TrainTermination::kForcedStop;
+  // NLopt's failure with rounds done leaves usable weights (the best point
+  // found): the model is written and the failure named in its summary.
+  const bool failed = summary.termination == TrainTermination::kFailure && summary.history.empty();
+  if (summary.termination == TrainTermination::kFailure && !failed && !a.quiet) {
+    std::fprintf(stderr, "innik: warning: %s\n", summary.brief_report().c_str());
+  }
+  const std::string resume_hint =
+      summary.checkpoint.empty()
+          ? std::string()
+          : "; checkpoint " + summary.checkpoint + " (" +
+                (a.continue_hint.empty() ? "continue with --resume " + summary.checkpoint
+                                         : a.continue_hint) +
+                ")";
+  if (stopped) {
+    std::fprintf(stderr, "innik: training %s: %s%s\n", train_termination_name(summary.termination),
+                 summary.brief_report().c_str(), resume_hint.c_str());
+    throw ExitStatus(130);
+  }
+  if (failed || summary.termination == TrainTermination::kNonFinite) {
+    // One error, one line: main() prints it.
+    throw std::runtime_error(std::string("training ") + (failed ? "failed: " : "diverged: ") +
+                             summary.message + resume_hint);
+  }
+}
+
+}  // namespace
+
+// Over 80 lines: one run's steps in order (robot and prior, options, data,
+// training, the ex-post density fit, the file), each a few lines.
+void run_train(const TrainArgs& a) {
+  if (a.out.empty()) throw std::invalid_argument("--out: a model file name is required");
+  const bool spatial = !a.robot.urdf.empty();
+  const std::shared_ptr<const Robot> robot = load_robot_or_paper_arm(a.robot, a.dof);
+  const JointPrior prior = robot_prior(a.prior, *robot, spatial);
+  if (spatial && a.method != "conditional" && robot->dof() - robot->pose_dim() < 1) {
+    // The ex-post INN maps θ to [pose, z] in one width: a full 6-D pose
+    // (7 numbers) leaves a 7-joint arm no latent dimension.
+    throw std::invalid_argument("--method " + a.method + ": " + robot->id() + " has " +
+                                std::to_string(robot->dof()) + " joints and a " +
+                                std::to_string(robot->pose_dim()) +
+                                "-number pose, no room for latents; use --position-only or "
+                                "--method conditional");
+  }
+
+  TrainOptions o = train_options(a);
   o.checkpoint_path = a.checkpoint.empty() ? a.out + ".ckpt" : a.checkpoint;
   check_train_paths(a, o.checkpoint_path);
   check_memory("--samples " + std::to_string(a.samples),
                dataset_bytes(a.samples, robot->dof(), robot->pose_dim()));
   o.checkpoint_minutes = a.checkpoint_minutes;
   o.resume_from = a.resume;
-  set_optimizer(a.optimizer, o);
-  o.nlopt.batch = a.nlopt_batch;
-  o.nlopt.max_evaluations = a.nlopt_maxeval;
-  o.nlopt_rounds = a.nlopt_rounds;
   const int total_epochs = (o.optimizer == TrainOptimizer::kNlopt ? 0 : a.epochs) +
                            (o.optimizer == TrainOptimizer::kAdam ? 0 : a.nlopt_rounds);
   std::string why;
@@ -196,31 +234,7 @@ void run_train(const TrainArgs& a) {
   o.stop = &interrupted();
   const TrainSummary summary = train(inn, *robot, data, o);
   restore_interrupt_handlers();  // past this point Ctrl-C ends the process
-  const bool stopped = summary.termination == TrainTermination::kStopped ||
-                       summary.termination == TrainTermination::kForcedStop;
-  // NLopt's failure with rounds done leaves usable weights (the best point
-  // found): the model is written and the failure named in its summary.
-  const bool failed = summary.termination == TrainTermination::kFailure && summary.history.empty();
-  if (summary.termination == TrainTermination::kFailure && !failed && !a.quiet) {
-    std::fprintf(stderr, "innik: warning: %s\n", summary.brief_report().c_str());
-  }
-  const std::string resume_hint =
-      summary.checkpoint.empty()
-          ? std::string()
-          : "; checkpoint " + summary.checkpoint + " (" +
-                (a.continue_hint.empty() ? "continue with --resume " + summary.checkpoint
-                                         : a.continue_hint) +
-                ")";
-  if (stopped) {
-    std::fprintf(stderr, "innik: training %s: %s%s\n", train_termination_name(summary.termination),
-                 summary.brief_report().c_str(), resume_hint.c_str());
-    throw ExitStatus(130);
-  }
-  if (failed || summary.termination == TrainTermination::kNonFinite) {
-    // One error, one line: main() prints it.
-    throw std::runtime_error(std::string("training ") + (failed ? "failed: " : "diverged: ") +
-                             summary.message + resume_hint);
-  }
+  check_finished(summary, a);
 
   // Step 2 (paper Sec. 3): fit the density to z = g_z(θ) over the training set.
   ExPostFitReport fit;
@@ -257,6 +271,7 @@ void run_train(const TrainArgs& a) {
   }
 }
 
+// Over 80 lines: innik train's option list, one statement per option.
 void add_train_command(CLI::App& app) {
   auto a = std::make_shared<TrainArgs>();
   CLI::App* cmd = app.add_subcommand("train", "Train an INN and fit its ex-post latent density");

@@ -9,6 +9,8 @@
 
 namespace innik::cli {
 
+// Over 80 lines: run_train's steps for the conditional network (config,
+// normalisation, progress lines, training, ending, the file).
 void run_train_conditional(const TrainArgs& a, std::shared_ptr<const Robot> robot,
                            const JointPrior& prior, TrainOptions o, const DataSplits& data,
                            const nlohmann::json& dataset) {
