@@ -14,7 +14,10 @@ std::vector<CLI::Option*> add_lookup_options(CLI::App* cmd, PoseTableOptions* op
                       "lookup: metres that weigh as one unit of rotation column (default: the "
                       "robot's reach)")
           ->check(CLI::PositiveNumber);
-  return {rows, length};
+  auto* starts = cmd->add_option("--lookup-starts-per-k", options->starts_per_k,
+                                 "lookup: nearest rows tried first, per solution wanted")
+                     ->check(CLI::PositiveNumber);
+  return {rows, length, starts};
 }
 
 std::string lookup_memory_line(const LocalIk& local) {

@@ -212,6 +212,8 @@ TEST(SolveRobotCli, RefinementSettingsWithoutAMeaningAreRefused) {
   expect_rejected(with({"--backend", "fast"}), "--backend");
   expect_rejected(with({"--seed-pull", "-1"}), "--seed-pull");
   expect_rejected(with({"--solver", "lookup", "--lookup-rows", "0"}), "--lookup-rows");
+  expect_rejected(with({"--solver", "lookup", "--lookup-starts-per-k", "0"}),
+                  "--lookup-starts-per-k");
   expect_rejected(with({"--solver", "lookup", "--lookup-rows", "5", "--no-refine", "-k", "6"}),
                   "-k");
 }
