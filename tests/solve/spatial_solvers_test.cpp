@@ -4,6 +4,8 @@
 #include <cmath>
 #include <memory>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -116,6 +118,35 @@ INSTANTIATE_TEST_SUITE_P(Solvers, ModelFreeTest,
                            for (char& c : n) c = c == '-' ? '_' : c;
                            return n;
                          });
+
+// LocalIk promises thread-safe runs: four threads sharing one instance of
+// each local method (KDL's keep state inside) give the serial results.
+TEST_P(ModelFreeTest, ConcurrentRunsOnOneInstanceGiveTheSerialResults) {
+  const auto arm = robot("panda");
+  const auto local = make_model_free_ik(GetParam(), arm, 1e-6, 5e-3);
+  Rng rng(8);
+  const int count = 16;
+  std::vector<Eigen::VectorXd> targets, starts;
+  for (int i = 0; i < count; ++i) {
+    targets.push_back(arm->forward(uniform_within(*arm, rng)));
+    starts.push_back(uniform_within(*arm, rng));
+  }
+  std::vector<Eigen::VectorXd> serial(count, Eigen::VectorXd(7)), parallel = serial;
+  for (int i = 0; i < count; ++i) {
+    local->run(targets[i].data(), starts[i].data(), serial[i].data());
+  }
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back([&, t] {
+      for (int i = t; i < count; i += 4) {
+        local->run(targets[i].data(), starts[i].data(), parallel[i].data());
+      }
+    });
+  }
+  for (auto& th : threads) th.join();
+  if (GetParam() == "kdl-nr-jl") return;  // its own time cap makes runs differ
+  for (int i = 0; i < count; ++i) EXPECT_EQ(serial[i], parallel[i]) << GetParam() << " " << i;
+}
 
 TEST(SpatialSolvers, PositionOnlyTaskSolvesPositions) {
   const auto arm = robot("panda", PoseTask::kPosition);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <mutex>
 #include <stdexcept>
 
 #include <kdl/chainfksolverpos_recursive.hpp>
@@ -88,6 +89,9 @@ class KdlBase : public LocalIk {
   std::shared_ptr<const SpatialChain> robot_;
   KDL::Chain chain_;
   KDL::JntArray lower_, upper_;
+  // KDL's solvers keep their work arrays inside: LocalIk promises
+  // thread-safe runs, so one run at a time per instance.
+  mutable std::mutex run_mutex_;
   mutable KDL::JntArray q_, result_;
 };
 
@@ -104,6 +108,7 @@ class KdlNrJl final : public KdlBase {
   }
   std::string name() const override { return "kdl-nr-jl"; }
   LocalRun run(const double* target, const double* start, double* theta) const override {
+    const std::lock_guard<std::mutex> lock(run_mutex_);
     const auto t0 = Clock::now();
     const KDL::Frame goal = to_frame(target);
     const int n = robot_->dof();
@@ -140,6 +145,7 @@ class KdlLma final : public KdlBase {
   }
   std::string name() const override { return "kdl-lma"; }
   LocalRun run(const double* target, const double* start, double* theta) const override {
+    const std::lock_guard<std::mutex> lock(run_mutex_);
     const int n = robot_->dof();
     clamp_into(Eigen::Map<const Eigen::VectorXd>(start, n), q_.data.data());
     LocalRun run;
