@@ -6,6 +6,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "innik/eval/seed_samples.hpp"
 #include "innik/eval/spatial_errors.hpp"
 
 namespace innik::cli {
@@ -32,16 +33,22 @@ void print_spatial_eval(const std::shared_ptr<const IkModel>& model, const Datas
   const IkSolver solver(model, o);
   const Eigen::Index P = a.poses > 0 ? std::min<Eigen::Index>(a.poses, test.size()) : test.size();
   const RowMatrixXd poses = test.pose.topRows(P);
-  const SpatialErrorStats seeds = spatial_seed_errors(solver, poses, a.samples_per_pose);
-  // Refined: every seed through the solver's bounded refinement.
+  // One refined solve per pose: its solutions keep their unrefined seeds,
+  // which are what the seed errors measure.
+  const int k = a.samples_per_pose;
+  RowMatrixXd seed_rows(P * k, model->dof());
   std::int64_t converged = 0, total = 0;
   double seconds = 0;
   for (Eigen::Index i = 0; i < P; ++i) {
-    const Solutions s = solver.solve(poses.row(i).transpose(), a.samples_per_pose);
+    const Solutions s = solver.solve(poses.row(i).transpose(), k);
+    for (int j = 0; j < k; ++j) seed_rows.row(i * k + j) = s.solutions[j].seed.transpose();
     converged += s.num_converged();
     total += static_cast<std::int64_t>(s.solutions.size());
     seconds += s.seconds;
   }
+  const JointPrior* limits = model->prior().has_limits() ? &model->prior() : nullptr;
+  const SpatialErrorStats seeds =
+      spatial_error_stats(model->robot(), seed_rows, repeat_rows(poses, k), limits);
   const double success = total ? double(converged) / double(total) : 0.0;
   const double ms_per_solution = total ? 1e3 * seconds / double(total) : 0.0;
   if (a.json) {

@@ -1,6 +1,5 @@
 #include "innik/solve/model_seeded_ik.hpp"
 
-#include <cmath>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -8,15 +7,26 @@
 #include "innik/solve/solver.hpp"
 
 namespace innik {
+namespace {
+
+// The seeding solver's options: unrefined seeds (the restart loop refines).
+SolveOptions seed_options(const ModelSeedOptions& o) {
+  SolveOptions s;
+  s.refine_seeds = false;
+  s.temperature = o.temperature;
+  s.seed = o.seed;
+  return s;
+}
+
+}  // namespace
 
 bool ModelSeedOptions::is_valid(std::string* why) const {
   std::string problem;
   if (starts_per_k < 1) {
     problem = "starts_per_k: must be >= 1, got " + std::to_string(starts_per_k);
-  } else if (!(temperature > 0) || !std::isfinite(temperature)) {
-    problem = "temperature: must be finite and > 0, got " + std::to_string(temperature);
   } else {
-    return true;
+    // The temperature is the seeding solver's: SolveOptions checks it.
+    return seed_options(*this).is_valid(why);
   }
   if (why) *why = problem;
   return false;
@@ -47,14 +57,6 @@ class ModelSeededIk final : public LocalIk {
   }
 
  private:
-  static SolveOptions seed_options(const ModelSeedOptions& o) {
-    SolveOptions s;
-    s.refine_seeds = false;  // the restart loop refines them
-    s.temperature = o.temperature;
-    s.seed = o.seed;
-    return s;
-  }
-
   std::unique_ptr<LocalIk> local_;
   int starts_per_k_;
   IkSolver seeds_;
