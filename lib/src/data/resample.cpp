@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "innik/core/random.hpp"
+#include "innik/core/random_streams.hpp"
 
 namespace innik {
 
@@ -53,7 +54,7 @@ Dataset resample_inverse_density(const Dataset& data, const ResampleOptions& o) 
     total += std::min(o.cap, c_max / double(count[cell[i]]));
     cumulative[i] = total;
   }
-  Rng rng(derive_seed(o.seed, 0x5e5a));
+  Rng rng(stream_seed(o.seed, StreamDomain::kResample));
   Dataset out;
   out.theta.resize(N, data.theta.cols());
   out.pose.resize(N, data.pose.cols());

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "innik/core/random.hpp"
+#include "innik/core/random_streams.hpp"
 
 namespace innik {
 
@@ -28,7 +29,7 @@ std::vector<Eigen::VectorXd> bench_ik_targets(const Robot& robot, int count, std
   if (count < 1) throw std::invalid_argument("targets: must be >= 1");
   constexpr double kPi = 3.14159265358979323846;
   const Eigen::VectorXd lo = robot.lower_limits(), hi = robot.upper_limits();
-  Rng rng(seed);
+  Rng rng(stream_seed(seed, StreamDomain::kBenchTargets));
   std::vector<Eigen::VectorXd> targets;
   targets.reserve(static_cast<std::size_t>(count));
   Eigen::VectorXd theta(robot.dof());

@@ -1,5 +1,6 @@
 #include "innik/eval/radius_bands.hpp"
 
+#include "innik/core/random_streams.hpp"
 #include "innik/eval/seed_samples.hpp"
 
 #include <algorithm>
@@ -36,7 +37,7 @@ RowMatrixXd uniform_workspace_targets(const Robot& robot, std::int64_t count, st
                                   " poses");
     }
   }
-  Rng rng(derive_seed(seed, 0x0b5e));
+  Rng rng(stream_seed(seed, StreamDomain::kWorkspaceTargets));
   RowMatrixXd out(count, 2);
   for (std::int64_t i = 0; i < count;) {
     // Uniform by area: r² uniform between inner² and sum².

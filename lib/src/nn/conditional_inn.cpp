@@ -4,6 +4,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "innik/core/random_streams.hpp"
 #include "nn/coupling.hpp"
 
 namespace innik {
@@ -42,9 +43,9 @@ ConditionalInn<T>::ConditionalInn(const ConditionalInnConfig& config) : config_(
   blocks_ = detail::coupling_layouts<ConditionalCouplingLayout>(n, c, config.blocks, config.hidden,
                                                                 config.hidden_layers, &offset);
   params_ = Vec<T>::Zero(offset);
-  Rng rng(derive_seed(config.seed, 0));
+  Rng rng(stream_seed(config.seed, StreamDomain::kInitialWeights));
   detail::initialize_subnets(blocks_, rng, params_.data());
-  Rng perm_rng(derive_seed(config.seed, 1));
+  Rng perm_rng(stream_seed(config.seed, StreamDomain::kPermutations));
   perms_ = detail::random_permutations(perm_rng, n, config.blocks - 1);
   cond_mean_ = Eigen::VectorXd::Zero(c);
   cond_std_ = Eigen::VectorXd::Ones(c);

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "innik/core/random.hpp"
+#include "innik/core/random_streams.hpp"
 
 namespace innik {
 namespace {
@@ -80,11 +81,8 @@ Solutions solve_with_restarts(const LocalIk& local, const Eigen::VectorXd& targe
   const int n = robot.dof();
   const Eigen::VectorXd lo = robot.lower_limits(), hi = robot.upper_limits();
   // Per-target stream: the same seed and target give the same starts.
-  std::uint64_t h = options.seed;
-  for (int i = 0; i < target.size(); ++i) {
-    h = derive_seed(h, static_cast<std::uint64_t>(std::llround((target[i] + 0.0) * 1e9)));
-  }
-  Rng rng(h);
+  Rng rng(stream_seed(options.seed, StreamDomain::kRestartStarts,
+                      pose_hash(target.data(), static_cast<int>(target.size()))));
   Solutions out;
   out.pose = target;
   Solution best;

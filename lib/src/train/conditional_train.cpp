@@ -8,6 +8,7 @@
 
 #include "core/safetensors.hpp"
 #include "innik/core/file_error.hpp"
+#include "innik/core/random_streams.hpp"
 #include "innik/nn/conditional_sampling.hpp"
 #include "innik/robot/ik_error.hpp"
 #include "innik/train/conditional_loss.hpp"
@@ -21,18 +22,15 @@ double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// The validation batch's padding noise (AdamOptimizer's streams start at
-// 3·10^6 + step).
-constexpr std::uint64_t kValidationStream = 1ULL << 40;
-
 // NLL over gathered training rows: θ padded with N(0, pad_std²) noise and,
-// with SoftFlow, perturbed by N(0, s²); both drawn from (seed, stream), so a
-// resumed run sees the same noise.
+// with SoftFlow, perturbed by N(0, s²); both drawn from the stream the
+// optimiser names (a domain's stream seed), so a resumed run sees the same
+// noise.
 class ConditionalObjective final : public TrainingObjective {
  public:
   ConditionalObjective(ConditionalInn<float>& net, const Robot& robot, const Dataset& set,
-                       double softflow_max, std::uint64_t seed)
-      : net_(net), theta_(set.theta.cast<float>()), softflow_max_(softflow_max), seed_(seed) {
+                       double softflow_max)
+      : net_(net), theta_(set.theta.cast<float>()), softflow_max_(softflow_max) {
     fill_conditions(net, robot, set.pose.data(), set.size(), 0.0f, cond_);
   }
   Vec<float>& params() override { return net_.params(); }
@@ -46,7 +44,7 @@ class ConditionalObjective final : public TrainingObjective {
     const int n = net_.dim(), dof = net_.dof(), c = net_.cond_dim();
     batch_theta_.resize(count, n);
     batch_cond_.resize(count, c);
-    Rng rng(derive_seed(seed_, stream));
+    Rng rng(stream);
     const float pad = static_cast<float>(net_.config().pad_std);
     for (Eigen::Index r = 0; r < count; ++r) {
       const Eigen::Index i = rows ? rows[r] : r;
@@ -67,7 +65,6 @@ class ConditionalObjective final : public TrainingObjective {
   const RowMat<float> theta_;
   RowMat<float> cond_;
   const double softflow_max_;
-  const std::uint64_t seed_;
   RowMat<float> batch_theta_, batch_cond_;
   ConditionalLossWorkspace<float> ws_;
 };
@@ -226,8 +223,8 @@ TrainSummary train_conditional(ConditionalInn<float>& net, const Robot& robot,
   Dataset val{data.validation.theta.topRows(val_rows), data.validation.pose.topRows(val_rows)};
   const std::int64_t total_steps = std::int64_t{o.epochs} * (train_set.size() / o.batch);
   AdamOptimizer opt(net.num_params(), o.adam, o.schedule, o.batch, total_steps);
-  ConditionalObjective objective(net, robot, train_set, c.softflow_max, o.seed);
-  ConditionalObjective val_objective(net, robot, val, 0.0, o.seed);
+  ConditionalObjective objective(net, robot, train_set, c.softflow_max);
+  ConditionalObjective val_objective(net, robot, val, 0.0);
   const std::string context = run_context(net, robot, data, o, c);
   Progress p;
   if (!o.resume_from.empty()) read_checkpoint(o.resume_from, net, opt, p, context);
@@ -241,7 +238,8 @@ TrainSummary train_conditional(ConditionalInn<float>& net, const Robot& robot,
   const auto t0 = Clock::now();
   auto last_checkpoint = t0;
   auto validate = [&] {
-    return val_objective.parts(nullptr, val_rows, kValidationStream, 0, nullptr);
+    return val_objective.parts(nullptr, val_rows,
+                               stream_seed(o.seed, StreamDomain::kValidationNoise), 0, nullptr);
   };
   summary.initial_val_loss = validate().total;
   auto save = [&](const Progress& at) {
@@ -262,7 +260,8 @@ TrainSummary train_conditional(ConditionalInn<float>& net, const Robot& robot,
     r.val_parts.latent = v.latent;
     r.val_parts.log_det = v.log_det;
     const RowMatrixXd thetas = sample_conditional_rows(
-        net, robot, val.pose, 1.0, derive_seed(o.seed, 5000 + std::uint64_t(p.epoch)));
+        net, robot, val.pose, 1.0,
+        stream_seed(o.seed, StreamDomain::kValidationLatents, std::uint64_t(p.epoch)));
     r.val_rmse = ik_error_stats(robot, thetas, val.pose).rmse;
     r.lr = opt.learning_rate_at(p.step);
     r.seconds = p.seconds_before + since(t0);

@@ -25,7 +25,8 @@ enum class StreamDomain : std::uint64_t {
   kAdamNoise,           // INN 1's training latents under Adam; index: the step
   kNloptShuffle,        // the order of NLopt's fixed chunks
   kNloptNoise,          // INN 1's training latents under NLopt; index: the round
-  kValidationNoise,     // INN 1's validation-loss latents; index: the first row
+  kValidationNoise,     // the validation loss's noise (INN 1's latents, the
+                        // conditional INN's padding); index: the first row
   kValidationLatents,   // the validation RMSE's latent draws; index: the epoch
   kMixtureInit,         // k-means++ centres of a Gaussian-mixture fit
   kEvalLatents,         // evaluate_model: draws from the model's density
@@ -35,6 +36,10 @@ enum class StreamDomain : std::uint64_t {
   kNewtonStarts,        // Newton–Raphson random starts; index: the pose's hash
   kPlotLatents,         // `innik plot latents`: the seeds drawn for the picture
   kLookupTable,         // the configurations of a pose-feature lookup table
+  kResample,            // resample_inverse_density: the rows drawn
+  kWorkspaceTargets,    // uniform_workspace_targets: planar targets by area
+  kBenchTargets,        // bench_ik_targets: configurations behind the targets
+  kRestartStarts,       // the restart loop's random starts; index: the pose's hash
 };
 
 // The seed of stream `index` of `domain` under the user's `seed`.
