@@ -31,6 +31,8 @@ struct EvalArgs {
   std::int64_t support_min_count = 1;
   double temperature = 1.0;
   RobotArgs robot;  // the URDF of a spatial model
+  std::int64_t mmd_poses = 20;
+  int reference_solutions = 200;
 };
 
 nlohmann::json stats_json(const IkErrorStats& s) {
@@ -88,7 +90,8 @@ void run_eval(const EvalArgs& a) {
     if (a.bands) throw std::invalid_argument("--bands: planar arms only");
     if (!a.refit.empty()) throw std::invalid_argument("--refit-density: planar arms only");
     print_spatial_eval(std::make_shared<const IkModel>(loaded), data.test,
-                       {a.samples_per_pose, a.poses, a.temperature, a.seed, a.json});
+                       {a.samples_per_pose, a.poses, a.temperature, a.seed, a.json, a.mmd_poses,
+                        a.reference_solutions});
     return;
   }
   if (loaded.conditional() || a.bands) {
@@ -180,6 +183,13 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--temperature", a->temperature,
                   "Conditional models: latents z ~ N(0, t^2 I) (default 1)");
   add_robot_options(cmd, &a->robot, false);
+  cmd->add_option("--mmd-poses", a->mmd_poses,
+                  "--robot: posterior MMD against a many-restart reference on the first N "
+                  "test poses (default 20; 0: skipped)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--reference-solutions", a->reference_solutions,
+                  "--robot: distinct refined solutions in each reference set (default 200)")
+      ->check(CLI::Range(10, 100000));
   cmd->add_flag("--json", a->json, "Print JSON");
   cmd->callback([a] { run_eval(*a); });
 }

@@ -4,8 +4,11 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <limits>
+#include <vector>
 #include <nlohmann/json.hpp>
 
+#include "innik/eval/restart_reference.hpp"
 #include "innik/eval/seed_samples.hpp"
 #include "innik/eval/spatial_errors.hpp"
 
@@ -17,6 +20,49 @@ constexpr double kDegrees = 180.0 / M_PI;
 nlohmann::json summary_json(const ErrorSummary& s, double scale) {
   if (s.mean < 0) return nullptr;
   return {{"mean", s.mean * scale}, {"median", s.median * scale}, {"p95", s.p95 * scale}};
+}
+
+// Posterior MMD of the unrefined seeds and the refined solutions (k per
+// pose) against each pose's restart reference, with the floor: a second
+// restart sample of k scored the same way.
+struct SpatialMmd {
+  RestartMmd seeds, refined, floor;
+  std::int64_t poses = 0;
+  double mean_reference = 0;  // solutions per reference set
+};
+
+SpatialMmd spatial_mmd(const IkModel& model, const RowMatrixXd& poses, const RowMatrixXd& seeds,
+                       const RowMatrixXd& refined, int k, const SpatialEvalArgs& a) {
+  SpatialMmd out;
+  out.poses = std::min<Eigen::Index>(a.mmd_poses, poses.rows());
+  if (out.poses == 0) return out;
+  RestartReferenceOptions o;
+  o.solutions = a.reference_solutions;
+  o.seed = a.seed;
+  std::vector<PosteriorTarget> refs;
+  RowMatrixXd floor(out.poses * k, model.dof());
+  floor.setConstant(std::numeric_limits<double>::quiet_NaN());
+  for (Eigen::Index i = 0; i < out.poses; ++i) {
+    const Eigen::VectorXd target = poses.row(i).transpose();
+    const RowMatrixXd ref = restart_reference(model.shared_robot(), target, o, 0);
+    out.mean_reference += double(ref.rows()) / double(out.poses);
+    refs.emplace_back(ref);
+    RestartReferenceOptions fo = o;
+    fo.solutions = std::max(k, kMinReferenceSamples);
+    const RowMatrixXd other = restart_reference(model.shared_robot(), target, fo, 1);
+    for (Eigen::Index j = 0; j < std::min<Eigen::Index>(k, other.rows()); ++j) {
+      floor.row(i * k + j) = other.row(j);
+    }
+  }
+  out.seeds = restart_mmd(refs, seeds.topRows(out.poses * k));
+  out.refined = restart_mmd(refs, refined.topRows(out.poses * k));
+  out.floor = restart_mmd(refs, floor);
+  return out;
+}
+
+nlohmann::json mmd_json(const RestartMmd& m) {
+  if (m.targets == 0) return nullptr;
+  return {{"mmd", m.mmd}, {"targets", m.targets}};
 }
 
 }  // namespace
@@ -36,12 +82,15 @@ void print_spatial_eval(const std::shared_ptr<const IkModel>& model, const Datas
   // One refined solve per pose: its solutions keep their unrefined seeds,
   // which are what the seed errors measure.
   const int k = a.samples_per_pose;
-  RowMatrixXd seed_rows(P * k, model->dof());
+  RowMatrixXd seed_rows(P * k, model->dof()), refined_rows(P * k, model->dof());
   std::int64_t converged = 0, total = 0;
   double seconds = 0;
   for (Eigen::Index i = 0; i < P; ++i) {
     const Solutions s = solver.solve(poses.row(i).transpose(), k);
-    for (int j = 0; j < k; ++j) seed_rows.row(i * k + j) = s.solutions[j].seed.transpose();
+    for (int j = 0; j < k; ++j) {
+      seed_rows.row(i * k + j) = s.solutions[j].seed.transpose();
+      refined_rows.row(i * k + j) = s.solutions[j].joints.transpose();
+    }
     converged += s.num_converged();
     total += static_cast<std::int64_t>(s.solutions.size());
     seconds += s.seconds;
@@ -51,6 +100,7 @@ void print_spatial_eval(const std::shared_ptr<const IkModel>& model, const Datas
       spatial_error_stats(model->robot(), seed_rows, repeat_rows(poses, k), limits);
   const double success = total ? double(converged) / double(total) : 0.0;
   const double ms_per_solution = total ? 1e3 * seconds / double(total) : 0.0;
+  const SpatialMmd mmd = spatial_mmd(*model, poses, seed_rows, refined_rows, k, a);
   if (a.json) {
     std::cout << nlohmann::json{{"method", model->method()},
                                 {"robot", model->robot().id()},
@@ -61,7 +111,14 @@ void print_spatial_eval(const std::shared_ptr<const IkModel>& model, const Datas
                                 {"unrefined_rotation_deg", summary_json(seeds.rotation, kDegrees)},
                                 {"unrefined_within_limits", seeds.within_limits},
                                 {"refined_success", success},
-                                {"refined_ms_per_solution", ms_per_solution}}
+                                {"refined_ms_per_solution", ms_per_solution},
+                                {"posterior_mmd",
+                                 {{"poses", mmd.poses},
+                                  {"reference_solutions", a.reference_solutions},
+                                  {"mean_reference_size", mmd.mean_reference},
+                                  {"unrefined", mmd_json(mmd.seeds)},
+                                  {"refined", mmd_json(mmd.refined)},
+                                  {"restart_floor", mmd_json(mmd.floor)}}}}
                      .dump(2)
               << "\n";
     return;
@@ -80,6 +137,12 @@ void print_spatial_eval(const std::shared_ptr<const IkModel>& model, const Datas
   std::printf("within limits          %.1f %% of the seeds\n", 100.0 * seeds.within_limits);
   std::printf("refined                %.2f %% converged within limits, %.3f ms per solution\n",
               100.0 * success, ms_per_solution);
+  if (mmd.poses == 0) return;
+  std::printf("posterior MMD          against %lld restart references (%.0f solutions each, "
+              "docs/spatial.md)\n",
+              static_cast<long long>(mmd.poses), mmd.mean_reference);
+  std::printf("  unrefined %.4f   refined %.4f   restart floor %.4f (k = %d)\n", mmd.seeds.mmd,
+              mmd.refined.mmd, mmd.floor.mmd, k);
 }
 
 }  // namespace innik::cli

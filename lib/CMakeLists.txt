@@ -14,6 +14,7 @@ add_library(innik
   src/eval/bench_ik.cpp
   src/eval/metrics.cpp
   src/eval/radius_bands.cpp
+  src/eval/restart_reference.cpp
   src/eval/seed_samples.cpp
   src/eval/spatial_errors.cpp
   src/eval/solution_metrics.cpp

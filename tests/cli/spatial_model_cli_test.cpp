@@ -48,7 +48,8 @@ std::string train_panda(const std::string& method, bool position_only) {
 TEST(SpatialModelCli, ConditionalOnTheFullPoseTrainsEvaluatesAndRefines) {
   const std::string model = train_panda("conditional", false);
   const Outcome r = run_innik({"eval", "--model", model, "--robot", kPanda, "--poses", "20",
-                               "--samples-per-pose", "4", "--json"});
+                               "--samples-per-pose", "4", "--mmd-poses", "5",
+                               "--reference-solutions", "50", "--json"});
   ASSERT_EQ(r.status, 0) << r.output;
   const nlohmann::json j = last_json(r.output);
   EXPECT_EQ(j.at("method"), "conditional");
@@ -73,6 +74,15 @@ TEST(SpatialModelCli, ConditionalOnTheFullPoseTrainsEvaluatesAndRefines) {
   // Refinement from these rough seeds (measured: 0.3 after seconds of
   // training) converges for some within the limits.
   EXPECT_GT(j.at("refined_success").get<double>(), 0.0);
+  // Posterior MMD against restart references on the first 5 poses: a
+  // second restart sample is the floor (noisy at k = 4: measured -0.14);
+  // seconds-trained seeds lie far above it (0.18).
+  const nlohmann::json& mmd = j.at("posterior_mmd");
+  EXPECT_EQ(mmd.at("poses"), 5);
+  EXPECT_EQ(mmd.at("mean_reference_size").get<double>(), 50.0);
+  EXPECT_EQ(mmd.at("unrefined").at("targets"), 5);
+  EXPECT_GT(mmd.at("unrefined").at("mmd").get<double>(),
+            mmd.at("restart_floor").at("mmd").get<double>() + 0.15);
   // Without its URDF the model cannot be loaded: one line, naming the need.
   expect_rejected({"eval", "--model", model}, "URDF");
   // The latents of a conditional model are not an ex-post density's.

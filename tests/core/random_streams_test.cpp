@@ -19,7 +19,9 @@ constexpr StreamDomain kAllDomains[] = {
     StreamDomain::kEvalLatents,        StreamDomain::kEvalStandardNormal,
     StreamDomain::kReferencePosterior, StreamDomain::kSolveLatents,
     StreamDomain::kNewtonStarts,       StreamDomain::kPlotLatents,
-    StreamDomain::kLookupTable,
+    StreamDomain::kLookupTable,        StreamDomain::kResample,
+    StreamDomain::kWorkspaceTargets,   StreamDomain::kBenchTargets,
+    StreamDomain::kRestartStarts,      StreamDomain::kRestartReference,
 };
 
 // The collisions the hand-picked offsets had (Adam's shuffle at epoch 4000

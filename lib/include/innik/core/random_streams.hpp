@@ -40,6 +40,7 @@ enum class StreamDomain : std::uint64_t {
   kWorkspaceTargets,    // uniform_workspace_targets: planar targets by area
   kBenchTargets,        // bench_ik_targets: configurations behind the targets
   kRestartStarts,       // the restart loop's random starts; index: the pose's hash
+  kRestartReference,    // restart_reference: its loop's seed; index: the draw
 };
 
 // The seed of stream `index` of `domain` under the user's `seed`.
