@@ -9,7 +9,9 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "density_option.hpp"
+#include "innik/data/feature_dataset.hpp"
 #include "innik/eval/metrics.hpp"
+#include "innik/robot/feature_view.hpp"
 #include "innik/train/expost.hpp"
 #include "innik/train/train.hpp"
 #include "memory.hpp"
@@ -161,16 +163,6 @@ void run_train(const TrainArgs& a) {
   const bool spatial = !a.robot.urdf.empty();
   const std::shared_ptr<const Robot> robot = load_robot_or_paper_arm(a.robot, a.dof);
   const JointPrior prior = robot_prior(a.prior, *robot, spatial);
-  if (spatial && a.method != "conditional" && robot->dof() - robot->pose_dim() < 1) {
-    // The ex-post INN maps θ to [pose, z] in one width: a full 6-D pose
-    // (7 numbers) leaves a 7-joint arm no latent dimension.
-    throw std::invalid_argument("--method " + a.method + ": " + robot->id() + " has " +
-                                std::to_string(robot->dof()) + " joints and a " +
-                                std::to_string(robot->pose_dim()) +
-                                "-number pose, no room for latents; use --position-only or "
-                                "--method conditional");
-  }
-
   TrainOptions o = train_options(a);
   o.checkpoint_path = a.checkpoint.empty() ? a.out + ".ckpt" : a.checkpoint;
   check_train_paths(a, o.checkpoint_path);
@@ -188,13 +180,24 @@ void run_train(const TrainArgs& a) {
   const ExPostDensitySpec density_spec = density_spec_from_cli(density_name, a.seed);
 
   InnConfig config;
-  config.dim = robot->dof();
+  // The ex-post INN maps θ (padded) to [pose features, z]: a full 6-D pose
+  // of a 7-joint arm needs a wider network than the arm
+  // (robot/feature_view.hpp).
+  config.dim = a.width > 0 ? a.width : expost_width(*robot);
   config.blocks = a.blocks;
   config.hidden = a.hidden;
   config.hidden_layers = a.hidden_layers;
   config.clamp = a.clamp;
   config.seed = a.seed;
   if (!config.is_valid(&why)) throw std::invalid_argument(why);
+  if (a.method != "conditional" &&
+      (config.dim < robot->dof() || config.dim - robot->pose_feature_dim() < 1)) {
+    throw std::invalid_argument("--width: " + std::to_string(config.dim) + " for " +
+                                robot->id() + " (" + std::to_string(robot->dof()) + " joints, " +
+                                std::to_string(robot->pose_feature_dim()) +
+                                " pose features) leaves no latent dimension; at least " +
+                                std::to_string(expost_width(*robot)) + " fits");
+  }
 
   DatasetOptions data_options;
   data_options.samples = a.samples;
@@ -211,11 +214,18 @@ void run_train(const TrainArgs& a) {
   }
 
   Inn<float> inn(config);
+  // The network trains on the robot as it sees it: θ padded, the pose as
+  // its features; where neither changes anything, on the robot itself.
+  const bool padded = config.dim != robot->dof() || robot->pose_feature_dim() != robot->pose_dim();
+  const auto view = std::make_shared<const PaddedFeatureView>(robot, config.dim);
+  const Robot& seen = padded ? static_cast<const Robot&>(*view) : *robot;
+  const DataSplits seen_data = padded ? feature_splits(*view, data) : DataSplits{};
+  const DataSplits& train_data = padded ? seen_data : data;
   if (!a.quiet) {
     std::fprintf(stderr,
-                 "training %s on %s with %s: %lld parameters, %lld training samples, %d epochs "
-                 "(NLopt: one per round)\n",
-                 a.method.c_str(), robot->id().c_str(), a.optimizer.c_str(),
+                 "training %s on %s with %s: width %d, %lld parameters, %lld training samples, "
+                 "%d epochs (NLopt: one per round)\n",
+                 a.method.c_str(), robot->id().c_str(), a.optimizer.c_str(), config.dim,
                  static_cast<long long>(inn.num_params()),
                  static_cast<long long>(data.train.size()), total_epochs);
   }
@@ -232,14 +242,14 @@ void run_train(const TrainArgs& a) {
   };
   install_interrupt_handlers();
   o.stop = &interrupted();
-  const TrainSummary summary = train(inn, *robot, data, o);
+  const TrainSummary summary = train(inn, seen, train_data, o);
   restore_interrupt_handlers();  // past this point Ctrl-C ends the process
   check_finished(summary, a);
 
   // Step 2 (paper Sec. 3): fit the density to z = g_z(θ) over the training set.
   ExPostFitReport fit;
   std::shared_ptr<const LatentDensity> density =
-      fit_expost_density(density_spec, inn, data.train, &fit);
+      fit_expost_density(density_spec, inn, train_data.train, &fit);
   if (fit.regularized && !a.quiet) std::fprintf(stderr, "innik: %s\n", fit.message.c_str());
   ModelProvenance provenance;
   provenance.method = a.method;
@@ -296,6 +306,10 @@ void add_train_command(CLI::App& app) {
                   "conditional: largest weight ratio of --resample (default 100)");
   cmd->add_option("--pad-std", a->pad_std,
                   "conditional: std of the noise in the padding dimensions (default 0.01)");
+  cmd->add_option("--width", a->width,
+                  "ex-post: the network's width, joints plus zero padding (default: pose "
+                  "features + the solution set's dimension, at least the joints)")
+      ->check(CLI::Range(1, 64));
   cmd->add_option("--hidden", a->hidden, "Units per hidden layer of each subnet")
       ->check(CLI::Range(1, 8192));
   cmd->add_option("--blocks", a->blocks, "Coupling blocks")->check(CLI::Range(1, 64));

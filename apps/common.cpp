@@ -112,11 +112,7 @@ DatasetOptions dataset_options_of(const IkModel& model) {
     throw std::invalid_argument(
         "model: its recipe has no dataset settings (trained on data innik did not generate)");
   }
-  DatasetOptions o;
-  o.samples = d->samples;
-  o.validation = d->validation;
-  o.test = d->test;
-  o.seed = d->seed;
+  const DatasetOptions o = d->options();
   std::string why;
   if (!o.is_valid(&why)) throw std::invalid_argument("model: its recipe's dataset: " + why);
   check_memory("model: its recipe's dataset of " + std::to_string(o.samples) + " samples",

@@ -15,6 +15,7 @@ struct TrainArgs {
   std::string prior;  // uniform or gaussian; empty: the robot's default
   std::string method = "expost";
   int hidden = 512, blocks = 6, hidden_layers = 2;
+  int width = 0;  // ex-post: the network's width (0: expost_width of the robot)
   double clamp = 2.0;
   int epochs = 10, batch = 500;
   double lr = 1e-3;

@@ -6,6 +6,7 @@ add_library(innik
   src/core/safetensors.cpp
   src/core/version.cpp
   src/data/dataset.cpp
+  src/data/feature_dataset.cpp
   src/data/resample.cpp
   src/density/density.cpp
   src/density/gaussian_mixture.cpp
@@ -30,6 +31,7 @@ add_library(innik
   src/nn/inn.cpp
   src/nn/inn_batch.cpp
   src/nn/inn_config_json.cpp
+  src/robot/feature_view.cpp
   src/robot/ik_error.cpp
   src/robot/kdl_chain.cpp
   src/robot/kinematics.cpp

@@ -1,5 +1,6 @@
 // Learned models of spatial robots through the command line: innik train
-// --robot (conditional on Panda's full pose, ex-post on its position), innik
+// --robot (conditional and ex-post on Panda's full pose, ex-post on its
+// position), innik
 // eval --robot, and the refusals of commands that need an ex-post model.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -15,6 +16,8 @@
 #include "innik/data/dataset.hpp"
 #include "innik/eval/spatial_errors.hpp"
 #include "innik/model/model.hpp"
+#include "innik/core/random.hpp"
+#include "innik/robot/prior.hpp"
 #include "innik/robot/urdf.hpp"
 
 namespace innik {
@@ -33,11 +36,12 @@ nlohmann::json last_json(const std::string& output) {
   return nlohmann::json::parse(output.substr(output.find('{')));
 }
 
-// A few seconds of training: 2 epochs of 8000 Panda poses.
-std::string train_panda(const std::string& method, bool position_only) {
+// A few seconds of training: 2 (or `epochs`) epochs of 8000 Panda poses.
+std::string train_panda(const std::string& method, bool position_only,
+                        const std::string& epochs = "2") {
   const std::string out = temp_path("panda-" + method + (position_only ? "-pos" : ""));
   std::vector<std::string> args = {"train", "--robot",  kPanda, "--method", method,  "--hidden",
-                                   "32",    "--blocks", "3",    "--epochs", "2",     "--samples",
+                                   "32",    "--blocks", "3",    "--epochs", epochs,  "--samples",
                                    "10000", "--batch",  "200",  "--quiet",  "--out", out};
   if (position_only) args.push_back("--position-only");
   const Outcome r = run_innik(args);
@@ -57,13 +61,8 @@ TEST(SpatialModelCli, ConditionalOnTheFullPoseTrainsEvaluatesAndRefines) {
   // The figures are the library's for the same test split and seeds.
   const std::shared_ptr<const Robot> robot = load_urdf(kPanda);
   const auto loaded = std::make_shared<const IkModel>(load_model(model, robot));
-  const DatasetRecipe& recipe = *loaded->provenance().dataset;
-  DatasetOptions d;
-  d.samples = recipe.samples;
-  d.validation = recipe.validation;
-  d.test = recipe.test;
-  d.seed = recipe.seed;
-  const DataSplits data = generate_dataset(*robot, loaded->prior(), d);
+  const DataSplits data =
+      generate_dataset(*robot, loaded->prior(), loaded->provenance().dataset->options());
   const SpatialErrorStats want =
       spatial_seed_errors(IkSolver(loaded), data.test.pose.topRows(20), 4);
   EXPECT_NEAR(j.at("unrefined_position_mm").at("mean").get<double>(), 1e3 * want.position.mean,
@@ -91,9 +90,46 @@ TEST(SpatialModelCli, ConditionalOnTheFullPoseTrainsEvaluatesAndRefines) {
   std::remove(model.c_str());
 }
 
-TEST(SpatialModelCli, ExPostNeedsLatentsAndTrainsOnThePosition) {
-  expect_rejected({"train", "--robot", kPanda, "--method", "expost", "--out", temp_path("x")},
-                  "no room for latents");
+// The mean position error (mm) of joint vectors drawn uniformly within the
+// limits against the test poses: what a seeder that learned nothing scores.
+double random_position_error_mm(const Robot& robot, const RowMatrixXd& poses) {
+  const JointPrior prior = JointPrior::uniform(robot.lower_limits(), robot.upper_limits());
+  Rng rng(3);
+  RowMatrixXd thetas(poses.rows(), robot.dof());
+  for (Eigen::Index i = 0; i < poses.rows(); ++i) prior.sample(rng, thetas.row(i).data());
+  return 1e3 * spatial_error_stats(robot, thetas, poses).position.mean;
+}
+
+// The paper's ex-post INN on Panda's full pose: θ padded to width 10 (9
+// pose features and one latent, the solution set's dimension); its seeds
+// come from inverting [features(x*), z].
+TEST(SpatialModelCli, ExPostOnTheFullPoseIsPaddedToFeaturesAndOneLatent) {
+  expect_rejected({"train", "--robot", kPanda, "--method", "expost", "--width", "9", "--out",
+                   temp_path("x")},
+                  "--width");
+  const std::string model = train_panda("expost", false, "30");
+  const std::shared_ptr<const Robot> robot = load_urdf(kPanda);
+  const IkModel loaded = load_model(model, robot);
+  EXPECT_EQ(loaded.network_width(), 10);
+  EXPECT_EQ(loaded.latent_dim(), 1);
+  const Outcome r = run_innik({"eval", "--model", model, "--robot", kPanda, "--poses", "200",
+                               "--samples-per-pose", "2", "--mmd-poses", "0", "--json"});
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json j = last_json(r.output);
+  EXPECT_EQ(j.at("method"), "expost");
+  EXPECT_FALSE(j.at("unrefined_rotation_deg").is_null());
+  EXPECT_TRUE(j.at("posterior_mmd").at("unrefined").is_null());
+  // Three seconds of training already place the seeds closer than random
+  // joint vectors within the limits (measured: 648 mm against 815 mm); the
+  // padding itself is checked exactly in solver_test (PaddedSolver).
+  const DataSplits data =
+      generate_dataset(*robot, loaded.prior(), loaded.provenance().dataset->options());
+  const double random_mm = random_position_error_mm(*robot, data.test.pose.topRows(200));
+  EXPECT_LT(j.at("unrefined_position_mm").at("mean").get<double>(), random_mm);
+  std::remove(model.c_str());
+}
+
+TEST(SpatialModelCli, ExPostTrainsOnThePosition) {
   expect_rejected({"train", "--robot", kPanda, "--dof", "5", "--out", temp_path("x")}, "--dof");
   expect_rejected({"train", "--position-only", "--out", temp_path("x")}, "--robot");
   const std::string model = train_panda("expost", true);

@@ -31,13 +31,8 @@ TEST(Golden, CommittedModelsKeepTheirFigures) {
     SCOPED_TRACE(name);
     auto model = std::make_shared<IkModel>(load_model(dir + "/models/" + name));
     ASSERT_TRUE(model->provenance().dataset.has_value());
-    const DatasetRecipe& r = *model->provenance().dataset;
-    DatasetOptions d;
-    d.samples = r.samples;
-    d.validation = r.validation;
-    d.test = r.test;
-    d.seed = r.seed;
-    const DataSplits data = generate_dataset(model->robot(), model->prior(), d);
+    const DataSplits data = generate_dataset(model->robot(), model->prior(),
+                                             model->provenance().dataset->options());
     const RowMatrixXd targets = data.test.pose.topRows(poses);
     SolveOptions raw;
     raw.refine_seeds = false;

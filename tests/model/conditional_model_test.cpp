@@ -138,13 +138,14 @@ TEST(ConditionalModel, FullPoseSpatialModelRoundTripsAndSeedsTheSolver) {
   EXPECT_GE(converged, 1);  // refinement reaches the target from rough seeds
   // Without the URDF the chain cannot be rebuilt: refused, naming the robot.
   EXPECT_THROW(decode_model(encode_model(*model), "panda.innik"), FileError);
-  // The ex-post form has no latent dimension here.
+  // The ex-post form in the arm's own width has no latent dimension here (9
+  // pose features): it needs padding (robot/feature_view.hpp).
   innik::testing::expect_invalid(
       [&] {
         IkModel(robot, model->prior(), Inn<float>(InnConfig{7, 1, 1, 0, 2.0, 0}),
                 std::make_shared<StandardNormal>(1), ModelProvenance{});
       },
-      "pose_dim");
+      "no latent dimension beside 9 pose features");
 }
 
 TEST(ConditionalModel, RefusesANetworkThatDoesNotFitTheRobot) {

@@ -132,8 +132,13 @@ TEST(ModelFile, BadInnConfig) {
       inn(R"({"dim":4,"blocks":3,"hidden":4294967312,"hidden_layers":2,"clamp":1,"seed":1})"),
       {"inn", "hidden"});
   expect_refused_after(
+      model, inn(R"({"dim":3,"blocks":3,"hidden":16,"hidden_layers":2,"clamp":1.7,"seed":1})"),
+      {"inn", "dim 3", "dof 4"});
+  // Wider than the arm is a padded network (robot/feature_view.hpp): this
+  // file's weights are 4 wide, so its tensors are refused.
+  expect_refused_after(
       model, inn(R"({"dim":5,"blocks":3,"hidden":16,"hidden_layers":2,"clamp":1.7,"seed":1})"),
-      {"inn", "dim 5", "dof 4"});
+      {"block0.net1.layer2.weight", "expected [16, 6]"});
   // A config that would need far more weights than the file holds is
   // refused before anything of that size is allocated.
   expect_refused_after(

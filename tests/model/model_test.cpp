@@ -277,7 +277,7 @@ TEST(IkModel, ConstructorNamesTheInconsistency) {
                                                       Eigen::MatrixXd::Identity(5, 5)),
                 provenance);
       },
-      "pose_dim");
+      "expected 2 pose features");
   expect_invalid(
       [&] {
         IkModel(std::make_shared<PlanarChain>(std::vector<double>{1.0, 1.0}), JointPrior::paper(2),

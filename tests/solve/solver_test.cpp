@@ -8,6 +8,7 @@
 #include <cmath>
 #include <thread>
 
+#include "innik/robot/urdf.hpp"
 #include "innik/train/expost.hpp"
 #include "innik/train/train.hpp"
 
@@ -246,6 +247,47 @@ TEST_F(SolverTest, BadInputNamesTheArgument) {
   bad.refine.tolerance = -1;
   EXPECT_THROW(IkSolver(model_, bad), std::invalid_argument);
   EXPECT_NO_THROW(IkSolver(model_, paper_arm(4)));
+}
+
+// A padded ex-post model (Panda's full pose: width 10, 9 pose features, one
+// latent; robot/feature_view.hpp) whose blocks are the identity and whose
+// permutations are too: the inverse of [features(x*), z] is itself, so each
+// seed is the first 7 features of the pose, whatever z was drawn.
+TEST(PaddedSolver, SeedsAreTheFirstJointsOfTheInverseOfTheFeatures) {
+  const std::shared_ptr<const Robot> robot =
+      load_urdf(std::string(INNIK_SOURCE_DIR) + "/robots/panda.urdf", UrdfOptions{});
+  InnConfig c;
+  c.dim = 10;
+  c.blocks = 2;
+  c.hidden = 8;
+  Inn<float> inn(c);  // last subnet layers zero: each block is the identity
+  inn.set_permutations({{0, 1, 2, 3, 4, 5, 6, 7, 8, 9}});
+  const auto model = std::make_shared<const IkModel>(
+      robot, JointPrior::uniform(robot->lower_limits(), robot->upper_limits()), inn,
+      std::make_shared<Gaussian>(Eigen::VectorXd::Constant(1, 0.5), Eigen::MatrixXd::Identity(1, 1)),
+      ModelProvenance{});
+  EXPECT_EQ(model->network_width(), 10);
+  EXPECT_EQ(model->latent_dim(), 1);
+  SolveOptions o;
+  o.refine_seeds = false;
+  const Eigen::VectorXd theta = (Eigen::VectorXd(7) << 0.2, -0.4, 0.3, -1.9, 0.1, 1.6, -0.5).finished();
+  const Eigen::VectorXd pose = robot->forward(theta);
+  Eigen::VectorXd features(9);
+  robot->pose_features(pose.data(), features.data());
+  const Solutions s = IkSolver(model, o).solve(pose, 3);
+  for (const Solution& x : s.solutions) {
+    ASSERT_EQ(x.seed.size(), 7);
+    EXPECT_LT((x.seed - features.head(7)).cwiseAbs().maxCoeff(), 1e-6);
+  }
+  // A network for the unpadded width does not fit the full pose.
+  InnConfig narrow = c;
+  narrow.dim = 9;
+  expect_invalid(
+      [&] {
+        IkModel(robot, JointPrior::uniform(robot->lower_limits(), robot->upper_limits()),
+                Inn<float>(narrow), std::make_shared<StandardNormal>(1), ModelProvenance{});
+      },
+      "inn");
 }
 
 }  // namespace

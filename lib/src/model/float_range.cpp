@@ -58,19 +58,23 @@ void check_conditional_range(const IkModel& model) {
 
 void check_float_range(const IkModel& model) {
   if (model.conditional()) return check_conditional_range(model);
-  const int n = model.robot().dof(), m = model.robot().pose_dim(), d = n - m;
+  // θ padded with zeros to the network's width, and [features, z] back
+  // (robot/feature_view.hpp).
+  const Robot& robot = model.robot();
+  const int n = robot.dof(), w = model.network_width(), f = robot.pose_feature_dim(),
+            d = w - f;
   Rng rng(kProbeSeed);
-  RowMat<float> theta(kProbes, n), x(kProbes, n), out(kProbes, n);
-  Eigen::VectorXd t(n), pose(m), z(d);
+  RowMat<float> theta = RowMat<float>::Zero(kProbes, w), x(kProbes, w), out(kProbes, w);
+  Eigen::VectorXd t(n), features(f), z(d);
   for (int i = 0; i < kProbes; ++i) {
     model.prior().sample(rng, t.data());
-    model.robot().evaluate(t.data(), pose.data(), nullptr);
-    for (int c = 0; c < m; ++c)
-      check_input("robot", "the pose of a prior draw has a value", pose[c]);
-    model.density().sample(rng, 1, pose.data(), z.data());
+    robot.evaluate_features(t.data(), features.data(), nullptr);
+    for (int c = 0; c < f; ++c)
+      check_input("robot", "the pose of a prior draw has a value", features[c]);
+    model.density().sample(rng, 1, features.data(), z.data());
     for (int c = 0; c < d; ++c) check_input("density", "a latent draw has a value", z[c]);
-    theta.row(i) = t.transpose().cast<float>();
-    x.row(i).head(m) = pose.transpose().cast<float>();
+    theta.row(i).head(n) = t.transpose().cast<float>();
+    x.row(i).head(f) = features.transpose().cast<float>();
     x.row(i).tail(d) = z.transpose().cast<float>();
   }
   Inn<float>::Workspace ws;

@@ -30,24 +30,27 @@ void check_expost(const Robot& robot, const Inn<float>& inn, const LatentDensity
   if (!density) {
     throw std::invalid_argument("density: the model has no latent density");
   }
-  const int n = robot.dof(), m = robot.pose_dim();
-  if (inn.dim() != n) {
-    throw std::invalid_argument("inn: dim " + std::to_string(inn.dim()) + " does not match dof " +
+  // The network's width is the joints plus any padding; its outputs are
+  // the pose features and the latents (robot/feature_view.hpp).
+  const int n = robot.dof(), w = inn.dim(), m = robot.pose_feature_dim();
+  if (w < n) {
+    throw std::invalid_argument("inn: dim " + std::to_string(w) + " is less than dof " +
                                 std::to_string(n) + robot_text(robot));
   }
-  if (n - m < 1) {
-    throw std::invalid_argument("robot: pose_dim " + std::to_string(m) +
-                                " leaves no latent dimension for dof " + std::to_string(n));
+  if (w - m < 1) {
+    throw std::invalid_argument("inn: dim " + std::to_string(w) + " leaves no latent dimension "
+                                "beside " + std::to_string(m) + " pose features" +
+                                robot_text(robot));
   }
-  if (density->dim() != n - m) {
+  if (density->dim() != w - m) {
     throw std::invalid_argument("density: dim " + std::to_string(density->dim()) +
-                                ", expected dof - pose_dim = " + std::to_string(n) + " - " +
-                                std::to_string(m) + " = " + std::to_string(n - m));
+                                ", expected width - pose features = " + std::to_string(w) +
+                                " - " + std::to_string(m) + " = " + std::to_string(w - m));
   }
   if (density->conditional() && density->pose_dim() != m) {
     throw std::invalid_argument("density: conditioned on a pose of dimension " +
-                                std::to_string(density->pose_dim()) + ", expected pose_dim " +
-                                std::to_string(m) + robot_text(robot));
+                                std::to_string(density->pose_dim()) + ", expected " +
+                                std::to_string(m) + " pose features" + robot_text(robot));
   }
 }
 
@@ -107,7 +110,11 @@ const LatentDensity& IkModel::density() const {
   return *density_;
 }
 
-int IkModel::latent_dim() const { return conditional_ ? conditional_->dim() : dof() - pose_dim(); }
+int IkModel::latent_dim() const {
+  return conditional_ ? conditional_->dim() : inn_->dim() - robot_->pose_feature_dim();
+}
+
+int IkModel::network_width() const { return conditional_ ? conditional_->dim() : inn_->dim(); }
 
 IkModel IkModel::with_density(std::shared_ptr<const LatentDensity> density,
                               ModelProvenance provenance) const {

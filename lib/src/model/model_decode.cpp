@@ -130,15 +130,10 @@ class Decoder {
     }
     check_count("dof", robot->dof(), *robot);
     check_count("pose_dim", robot->pose_dim(), *robot);
-    if (!is_conditional() && robot->dof() - robot->pose_dim() < 1) {
-      throw fail("robot " + quote(robot->id()) + " has pose_dim " +
-                 std::to_string(robot->pose_dim()) + " >= dof " + std::to_string(robot->dof()) +
-                 ": no latent dimensions");
-    }
     return robot;
   }
 
-  InnConfig inn_config(int dof) const {
+  InnConfig inn_config(int dof, int features) const {
     const std::string& text = meta("inn");
     if (!is_valid_model_json(text)) throw fail("metadata \"inn\" is not valid JSON");
     const json j = json::parse(text);
@@ -148,9 +143,11 @@ class Decoder {
     } catch (const std::invalid_argument& e) {
       throw fail(std::string("metadata \"inn\": ") + e.what());
     }
-    if (config.dim != dof) {
+    // Wider than the arm where θ is padded (robot/feature_view.hpp).
+    if (config.dim < dof || config.dim - features < 1) {
       throw fail("metadata \"inn\": dim " + std::to_string(config.dim) +
-                 " does not match the robot's dof " + std::to_string(dof));
+                 " does not fit the robot's dof " + std::to_string(dof) + " and " +
+                 std::to_string(features) + " pose features (no latent dimensions)");
     }
     return config;
   }
@@ -393,19 +390,19 @@ IkModel decode_checked(std::string_view bytes, const std::string& path,
   const Decoder decoder(file, path);
   decoder.check_format();
   std::shared_ptr<const Robot> robot = decoder.robot(std::move(given_robot));
-  const int n = robot->dof(), m = robot->pose_dim();
+  const int n = robot->dof(), features = robot->pose_feature_dim();
   const bool conditional = decoder.is_conditional(), expost = decoder.has_expost();
   InnConfig config;
   DensityKind kind = DensityKind::kStandardNormal;
   int components = 0;
   std::vector<TensorSpec> specs = detail::prior_tensors(n);
   if (expost) {
-    config = decoder.inn_config(n);
+    config = decoder.inn_config(n, features);
     kind = decoder.density_kind();
     // Before anything is allocated from the config, so the file's own size
     // bounds what loading it costs.
     components = decoder.mixture_components(kind);
-    specs = expected_tensors(config, n, m, kind, components);
+    specs = expected_tensors(config, n, features, kind, components);
   }
   ConditionalInnConfig conditional_config;
   if (conditional) {
@@ -429,7 +426,8 @@ IkModel decode_checked(std::string_view bytes, const std::string& path,
                     std::move(provenance));
     } else {
       model.emplace(std::move(robot), decoder.prior(n), decoder.inn(config),
-                    decoder.density(kind, n, m, components), std::move(provenance));
+                    decoder.density(kind, config.dim, features, components),
+                    std::move(provenance));
     }
   } catch (const std::invalid_argument& e) {
     throw decoder.fail(std::string("inconsistent model: ") + e.what());

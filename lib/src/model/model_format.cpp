@@ -27,9 +27,10 @@ std::vector<TensorSpec> prior_tensors(int n) {
   return specs;
 }
 
-std::vector<TensorSpec> expected_tensors(const InnConfig& config, int n, int m, DensityKind kind,
-                                         int k) {
+std::vector<TensorSpec> expected_tensors(const InnConfig& config, int dof, int m,
+                                         DensityKind kind, int k) {
   std::vector<TensorSpec> specs;
+  const int n = config.dim;  // the width: dof, or more with padding
   const int d1 = n / 2, d2 = n - d1;
   for (int k = 0; k < config.blocks; ++k) {
     add_subnet_specs(k, 1, d1, 2 * d2, config, &specs);
@@ -38,7 +39,7 @@ std::vector<TensorSpec> expected_tensors(const InnConfig& config, int n, int m, 
   for (int k = 0; k + 1 < config.blocks; ++k) {
     specs.push_back({perm_name(k), DType::I64, {n}});
   }
-  for (TensorSpec& spec : prior_tensors(n)) specs.push_back(std::move(spec));
+  for (TensorSpec& spec : prior_tensors(dof)) specs.push_back(std::move(spec));
   const int d = n - m;
   switch (kind) {
     case DensityKind::kStandardNormal:

@@ -119,9 +119,10 @@ struct TensorSpec {
 std::vector<TensorSpec> prior_tensors(int n);
 
 // Every tensor an ex-post model of this configuration holds (the prior's
-// included); k: the mixture's component count (ignored for the other
-// kinds).
-std::vector<TensorSpec> expected_tensors(const InnConfig& config, int n, int m, DensityKind kind,
+// included): the INN config.dim wide, the prior dof, densities over
+// config.dim - m latents given m pose features; k: the mixture's component
+// count (ignored for the other kinds).
+std::vector<TensorSpec> expected_tensors(const InnConfig& config, int dof, int m, DensityKind kind,
                                          int k);
 
 }  // namespace innik::detail

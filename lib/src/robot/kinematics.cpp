@@ -54,6 +54,10 @@ void Robot::pose_features(const double* pose, double* features) const {
   for (int i = 0; i < pose_dim(); ++i) features[i] = pose[i];
 }
 
+void Robot::evaluate_features(const double* theta, double* features, double* J) const {
+  evaluate(theta, features, J);
+}
+
 Eigen::VectorXd Robot::lower_limits() const {
   return Eigen::VectorXd::Constant(dof(), -std::numeric_limits<double>::infinity());
 }

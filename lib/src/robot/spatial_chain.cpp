@@ -184,6 +184,29 @@ void SpatialChain::pose_features(const double* pose, double* features) const {
   }
 }
 
+void SpatialChain::evaluate_features(const double* theta, double* features, double* J) const {
+  if (task_ == PoseTask::kPosition) return evaluate(theta, features, J);
+  const int n = dof();
+  double Jg[6 * kMaxDof];
+  Eigen::Isometry3d T;
+  tip_pose(theta, &T, J ? Jg : nullptr);
+  const Eigen::Matrix3d& R = T.linear();
+  for (int r = 0; r < 3; ++r) {
+    features[r] = T.translation()[r];
+    features[3 + r] = R(r, 0);
+    features[6 + r] = R(r, 1);
+  }
+  if (!J) return;
+  for (int k = 0; k < 3 * n; ++k) J[k] = Jg[k];
+  for (int j = 0; j < n; ++j) {
+    const Eigen::Vector3d w(Jg[3 * n + j], Jg[4 * n + j], Jg[5 * n + j]);
+    for (int c = 0; c < 2; ++c) {
+      const Eigen::Vector3d d = w.cross(R.col(c));
+      for (int r = 0; r < 3; ++r) J[(3 + 3 * c + r) * n + j] = d[r];
+    }
+  }
+}
+
 void SpatialChain::pose_error(const double* theta, const double* target, double* e,
                               double* J) const {
   const int n = dof();

@@ -76,7 +76,7 @@ void IkSolver::solve(const Eigen::VectorXd& pose, int k, Solutions& out, SolveWo
   const auto t0 = Clock::now();
   const IkModel& model = *model_;
   const Robot& robot = model.robot();
-  const int n = model.dof(), m = model.pose_dim(), d = n - m;
+  const int n = model.dof(), m = model.pose_dim();
 
   // k latent draws, one k-row inverse pass.
   Rng rng(stream_seed(options_.seed, StreamDomain::kSolveLatents, pose_hash(pose.data(), m)));
@@ -86,11 +86,16 @@ void IkSolver::solve(const Eigen::VectorXd& pose, int k, Solutions& out, SolveWo
     ws.seeds.resize(k, n);
     ws.seeds = ws.conditional.theta.leftCols(n);
   } else {
+    // [features(x*), z] through the inverse; the joints are the first n of
+    // its width (the rest is padding: robot/feature_view.hpp).
+    const int w = model.network_width(), f = robot.pose_feature_dim(), d = w - f;
+    ws.features.resize(f);
+    robot.pose_features(pose.data(), ws.features.data());
     ws.z.resize(k, d);
-    model.density().sample(rng, k, pose.data(), ws.z.data());
-    ws.in.resize(k, n);
-    ws.seeds.resize(k, n);
-    for (int c = 0; c < m; ++c) ws.in.col(c).setConstant(static_cast<float>(pose[c]));
+    model.density().sample(rng, k, ws.features.data(), ws.z.data());
+    ws.in.resize(k, w);
+    ws.seeds.resize(k, w);
+    for (int c = 0; c < f; ++c) ws.in.col(c).setConstant(static_cast<float>(ws.features[c]));
     ws.in.rightCols(d) = ws.z.cast<float>();
     model.inn().inverse(ws.in, ws.seeds, ws.inn);
   }
@@ -103,7 +108,7 @@ void IkSolver::solve(const Eigen::VectorXd& pose, int k, Solutions& out, SolveWo
   for (int i = 0; i < k; ++i) {
     const auto ti = Clock::now();
     Solution& s = out.solutions[i];
-    s.seed = ws.seeds.row(i).cast<double>().transpose();
+    s.seed = ws.seeds.row(i).head(n).cast<double>().transpose();
     s.joints.resize(n);
     if (options_.refine_seeds) {
       const RefineSummary r = detail::refine_unchecked(robot, limits, pose.data(), s.seed.data(),

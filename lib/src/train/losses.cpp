@@ -18,8 +18,9 @@ LossParts expost_loss(const Inn<T>& inn, const ConstRowMatRef<T>& theta,
   if (w.cycle != 0.0 && (!robot || robot->dof() != n || robot->pose_dim() != m)) {
     throw std::invalid_argument("robot: the cycle loss needs the INN's robot");
   }
-  if (w.cycle != 0.0 && (n > 64 || m > 8)) {
-    throw std::invalid_argument("robot: the cycle loss supports up to 64 joints and 8 pose values");
+  if (w.cycle != 0.0 && (n > 64 || m > 16)) {
+    throw std::invalid_argument(
+        "robot: the cycle loss supports up to 64 joints and 16 pose values");
   }
   if (ws.out.rows() != B) {
     ws.cycle_in.resize(B, n);
@@ -58,7 +59,8 @@ LossParts expost_loss(const Inn<T>& inn, const ConstRowMatRef<T>& theta,
     ws.cycle_in.bottomRightCorner(1, d) = ws.out.topRightCorner(1, d);
     inn.inverse(ws.cycle_in, ws.cycle_out, ws.cycle);
     double sum = 0;
-    double theta_d[64], pose_d[8], J[8 * 64];
+    // 16 pose values: a spatial arm's 9 pose features (robot/feature_view.hpp).
+    double theta_d[64], pose_d[16], J[16 * 64];
     for (Eigen::Index i = 0; i < B; ++i) {
       for (int j = 0; j < n; ++j) theta_d[j] = double(ws.cycle_out(i, j));
       robot->evaluate(theta_d, pose_d, grad ? J : nullptr);

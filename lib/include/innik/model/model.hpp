@@ -12,6 +12,7 @@
 #include <string>
 #include <string_view>
 
+#include "innik/data/dataset.hpp"
 #include "innik/density/density.hpp"
 #include "innik/nn/conditional_inn.hpp"
 #include "innik/nn/inn.hpp"
@@ -34,6 +35,17 @@ struct DatasetRecipe {
   std::int64_t validation = 0;  // of them, validation
   std::int64_t test = 0;        // of them, test
   std::uint64_t seed = 0;
+
+  // The generation options that remake the model's splits (generate_dataset);
+  // not validated here.
+  DatasetOptions options() const {
+    DatasetOptions o;
+    o.samples = samples;
+    o.validation = validation;
+    o.test = test;
+    o.seed = seed;
+    return o;
+  }
 };
 
 // How a model was made. method and dataset drive code (eval, compare); the
@@ -56,7 +68,8 @@ class IkModel {
  public:
   // An ex-post model. Throws std::invalid_argument naming what is
   // inconsistent: robot or density null, INN, prior and density sizes that
-  // do not fit the robot, or no latent dimension (pose_dim >= dof).
+  // do not fit the robot, or no latent dimension (pose features >= the
+  // INN's width, which is dof or more: robot/feature_view.hpp).
   IkModel(std::shared_ptr<const Robot> robot, JointPrior prior, Inn<float> inn,
           std::shared_ptr<const LatentDensity> density, ModelProvenance provenance);
   // A conditional model: seeds are θ = g⁻¹(z; c(x)), z ~ N(0, τ²I). Any
@@ -93,9 +106,12 @@ class IkModel {
 
   int dof() const { return robot_->dof(); }
   int pose_dim() const { return robot_->pose_dim(); }
-  // The ex-post latent size dof - pose_dim, or the conditional network's
-  // width (joints plus padding).
+  // The ex-post latent size (width - pose features; dof - pose_dim on a
+  // planar arm), or the conditional network's width (joints plus padding).
   int latent_dim() const;
+  // The network's width: dof, or more where θ is padded (a spatial arm's
+  // full pose; robot/feature_view.hpp).
+  int network_width() const;
 
  private:
   std::shared_ptr<const Robot> robot_;

@@ -65,6 +65,12 @@ class Robot {
   // Zhou et al. 2019, which IKFlow conditions on). Never allocates.
   virtual int pose_feature_dim() const { return pose_dim(); }
   virtual void pose_features(const double* pose, double* features) const;
+  // The features of θ's pose and optionally their Jacobian (row-major
+  // pose_feature_dim × dof; may be null): what an ex-post network learns to
+  // output (robot/feature_view.hpp). Default: evaluate(), the features being
+  // the pose. Never allocates; thread-safe.
+  virtual void evaluate_features(const double* theta, double* features,
+                                 double* J_features_theta) const;
 
   // Joint limits (dof values each, rad or m; ±infinity where unbounded).
   // Default: unbounded.

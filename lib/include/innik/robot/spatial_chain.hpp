@@ -68,6 +68,9 @@ class SpatialChain final : public Robot {
   int error_dim() const override { return task_ == PoseTask::kFull ? 6 : 3; }
   int pose_feature_dim() const override { return task_ == PoseTask::kFull ? 9 : 3; }
   void pose_features(const double* pose, double* features) const override;
+  // kFull: dp/dθ and, for the rotation columns c of R, dc/dθ_j = ω_j × c
+  // (ω_j the geometric Jacobian's angular column).
+  void evaluate_features(const double* theta, double* features, double* J) const override;
   // source with the task: "urdf[<hash>,<base>,<tip>]:full" or ":position".
   std::string id() const override;
   void evaluate(const double* theta, double* pose, double* J_pose_theta) const override;

@@ -31,7 +31,8 @@ struct SolveOptions {
 // use and reused by later calls.
 struct SolveWorkspace {
   RowMatrixXd z;            // k latent draws
-  RowMat<float> in, seeds;  // [pose, z] and the inverse pass's θ̂
+  Eigen::VectorXd features;  // the pose's features (the pose on a planar arm)
+  RowMat<float> in, seeds;  // [features, z] and the inverse pass's θ̂ (padded)
   Inn<float>::Workspace inn;
   ConditionalSampleWorkspace conditional;
 };
