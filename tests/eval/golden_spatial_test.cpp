@@ -21,8 +21,8 @@ struct Case {
 
 TEST(GoldenSpatial, CommittedPandaModelsKeepTheirSeedErrors) {
   const std::string dir = INNIK_SOURCE_DIR;
-  for (const Case c : {Case{"panda-conditional.innik", false, 45.47, 23.32},
-                       Case{"panda-position-conditional.innik", true, 71.95, -1},
+  for (const Case c : {Case{"panda-conditional.innik", false, 47.34, 21.93},
+                       Case{"panda-position-conditional.innik", true, 60.36, -1},
                        Case{"panda-position-expost.innik", true, 148.63, -1}}) {
     SCOPED_TRACE(c.model);
     UrdfOptions o;

@@ -27,7 +27,9 @@ def read_innik(path):
 
 
 def inn_forward(meta, t, theta):
-    """g(theta) = [x, z] for one joint vector, in float64."""
+    """g(theta) = [pose features, z] for one joint vector, in float64; theta is
+    padded with zeros to the INN's width (wider than the arm for a spatial
+    arm's full pose: docs/model-format.md)."""
     cfg = json.loads(meta["inn"])
     n, c = cfg["dim"], cfg["clamp"]
     d1 = n // 2  # u1: the first floor(n/2) entries, u2 the rest
@@ -42,7 +44,8 @@ def inn_forward(meta, t, theta):
     def soft_clamp(s):
         return c * (2 / np.pi) * np.arctan(s / c)
 
-    x = np.asarray(theta, dtype=np.float64)
+    x = np.zeros(n)
+    x[: len(theta)] = np.asarray(theta, dtype=np.float64)
     for k in range(cfg["blocks"]):
         u1, u2 = x[:d1], x[d1:]
         r2 = subnet(k, 2, u2)  # [s2_raw, t2]
