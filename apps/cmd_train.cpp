@@ -190,8 +190,7 @@ void run_train(const TrainArgs& a) {
   config.clamp = a.clamp;
   config.seed = a.seed;
   if (!config.is_valid(&why)) throw std::invalid_argument(why);
-  if (a.method != "conditional" &&
-      (config.dim < robot->dof() || config.dim - robot->pose_feature_dim() < 1)) {
+  if (a.method != "conditional" && !expost_width_fits(*robot, config.dim)) {
     throw std::invalid_argument("--width: " + std::to_string(config.dim) + " for " +
                                 robot->id() + " (" + std::to_string(robot->dof()) + " joints, " +
                                 std::to_string(robot->pose_feature_dim()) +
@@ -217,9 +216,9 @@ void run_train(const TrainArgs& a) {
   // The network trains on the robot as it sees it: θ padded, the pose as
   // its features; where neither changes anything, on the robot itself.
   const bool padded = config.dim != robot->dof() || robot->pose_feature_dim() != robot->pose_dim();
-  const auto view = std::make_shared<const PaddedFeatureView>(robot, config.dim);
-  const Robot& seen = padded ? static_cast<const Robot&>(*view) : *robot;
-  const DataSplits seen_data = padded ? feature_splits(*view, data) : DataSplits{};
+  const PaddedFeatureView view(robot, config.dim);
+  const Robot& seen = padded ? static_cast<const Robot&>(view) : *robot;
+  const DataSplits seen_data = padded ? feature_splits(view, data) : DataSplits{};
   const DataSplits& train_data = padded ? seen_data : data;
   if (!a.quiet) {
     std::fprintf(stderr,

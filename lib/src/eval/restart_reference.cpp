@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "innik/core/random_streams.hpp"
 #include "innik/solve/restarts.hpp"
@@ -9,11 +10,13 @@
 namespace innik {
 
 bool RestartReferenceOptions::is_valid(std::string* why) const {
-  auto fail = [&](const char* msg) {
+  auto fail = [&](const std::string& msg) {
     if (why) *why = msg;
     return false;
   };
-  if (solutions < kMinReferenceSamples) return fail("solutions: must be >= 10");
+  if (solutions < kMinReferenceSamples) {
+    return fail("solutions: must be >= " + std::to_string(kMinReferenceSamples));
+  }
   if (!(tolerance > 0)) return fail("tolerance: must be > 0");
   if (!(distinct > 0)) return fail("distinct: must be > 0");
   if (!(time_cap > 0)) return fail("time_cap: must be > 0");

@@ -19,6 +19,7 @@
 #include "innik/density/gaussian_mixture.hpp"
 #include "innik/model/model.hpp"
 #include "innik/nn/conditional_sampling.hpp"
+#include "innik/robot/feature_view.hpp"
 #include "model/conditional_model.hpp"
 #include "model/float_range.hpp"
 #include "model/model_format.hpp"
@@ -133,7 +134,7 @@ class Decoder {
     return robot;
   }
 
-  InnConfig inn_config(int dof, int features) const {
+  InnConfig inn_config(const Robot& robot) const {
     const std::string& text = meta("inn");
     if (!is_valid_model_json(text)) throw fail("metadata \"inn\" is not valid JSON");
     const json j = json::parse(text);
@@ -144,10 +145,10 @@ class Decoder {
       throw fail(std::string("metadata \"inn\": ") + e.what());
     }
     // Wider than the arm where θ is padded (robot/feature_view.hpp).
-    if (config.dim < dof || config.dim - features < 1) {
+    if (!expost_width_fits(robot, config.dim)) {
       throw fail("metadata \"inn\": dim " + std::to_string(config.dim) +
-                 " does not fit the robot's dof " + std::to_string(dof) + " and " +
-                 std::to_string(features) + " pose features (no latent dimensions)");
+                 " does not fit the robot's dof " + std::to_string(robot.dof()) + " and " +
+                 std::to_string(robot.pose_feature_dim()) + " pose features (no latent dimensions)");
     }
     return config;
   }
@@ -397,7 +398,7 @@ IkModel decode_checked(std::string_view bytes, const std::string& path,
   int components = 0;
   std::vector<TensorSpec> specs = detail::prior_tensors(n);
   if (expost) {
-    config = decoder.inn_config(n, features);
+    config = decoder.inn_config(*robot);
     kind = decoder.density_kind();
     // Before anything is allocated from the config, so the file's own size
     // bounds what loading it costs.

@@ -10,10 +10,14 @@ int expost_width(const Robot& robot) {
   return std::max(robot.dof(), robot.pose_feature_dim() + robot.dof() - robot.error_dim());
 }
 
+bool expost_width_fits(const Robot& robot, int width) {
+  return width >= robot.dof() && width - robot.pose_feature_dim() >= 1;
+}
+
 PaddedFeatureView::PaddedFeatureView(std::shared_ptr<const Robot> robot, int width)
     : robot_(std::move(robot)), width_(width) {
   if (!robot_) throw std::invalid_argument("robot: must not be null");
-  if (width_ < robot_->dof() || width_ - robot_->pose_feature_dim() < 1) {
+  if (!expost_width_fits(*robot_, width_)) {
     throw std::invalid_argument("width: " + std::to_string(width_) + " for " +
                                 std::to_string(robot_->dof()) + " joints and " +
                                 std::to_string(robot_->pose_feature_dim()) +

@@ -26,6 +26,15 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
   return S;
 }
 
+// The full pose's features: position, then R's first two columns.
+void write_features(const double* p, const Eigen::Matrix3d& R, double* features) {
+  for (int r = 0; r < 3; ++r) {
+    features[r] = p[r];
+    features[3 + r] = R(r, 0);
+    features[6 + r] = R(r, 1);
+  }
+}
+
 }  // namespace
 
 Eigen::Vector3d so3_log(const Eigen::Matrix3d& R) {
@@ -174,14 +183,14 @@ void SpatialChain::evaluate(const double* theta, double* pose, double* J) const 
 }
 
 void SpatialChain::pose_features(const double* pose, double* features) const {
-  for (int r = 0; r < 3; ++r) features[r] = pose[r];
-  if (task_ == PoseTask::kPosition) return;
-  const Eigen::Matrix3d R =
-      Eigen::Quaterniond(pose[3], pose[4], pose[5], pose[6]).normalized().toRotationMatrix();
-  for (int r = 0; r < 3; ++r) {
-    features[3 + r] = R(r, 0);
-    features[6 + r] = R(r, 1);
+  if (task_ == PoseTask::kPosition) {
+    for (int r = 0; r < 3; ++r) features[r] = pose[r];
+    return;
   }
+  write_features(pose, Eigen::Quaterniond(pose[3], pose[4], pose[5], pose[6])
+                           .normalized()
+                           .toRotationMatrix(),
+                 features);
 }
 
 void SpatialChain::evaluate_features(const double* theta, double* features, double* J) const {
@@ -191,11 +200,7 @@ void SpatialChain::evaluate_features(const double* theta, double* features, doub
   Eigen::Isometry3d T;
   tip_pose(theta, &T, J ? Jg : nullptr);
   const Eigen::Matrix3d& R = T.linear();
-  for (int r = 0; r < 3; ++r) {
-    features[r] = T.translation()[r];
-    features[3 + r] = R(r, 0);
-    features[6 + r] = R(r, 1);
-  }
+  write_features(T.translation().data(), R, features);
   if (!J) return;
   for (int k = 0; k < 3 * n; ++k) J[k] = Jg[k];
   for (int j = 0; j < n; ++j) {

@@ -1,8 +1,16 @@
 #include "innik/train/losses.hpp"
 
 #include <stdexcept>
+#include <string>
 
 namespace innik {
+namespace {
+
+// The cycle term's stack buffers: joints (the INN's width) and pose values
+// (a spatial arm's 9 pose features fit: robot/feature_view.hpp).
+constexpr int kCycleMaxJoints = 64, kCycleMaxPose = 16;
+
+}  // namespace
 
 // Over 80 lines: the loss terms and their backward pass in one pass over the batch.
 template <typename T>
@@ -18,9 +26,10 @@ LossParts expost_loss(const Inn<T>& inn, const ConstRowMatRef<T>& theta,
   if (w.cycle != 0.0 && (!robot || robot->dof() != n || robot->pose_dim() != m)) {
     throw std::invalid_argument("robot: the cycle loss needs the INN's robot");
   }
-  if (w.cycle != 0.0 && (n > 64 || m > 16)) {
-    throw std::invalid_argument(
-        "robot: the cycle loss supports up to 64 joints and 16 pose values");
+  if (w.cycle != 0.0 && (n > kCycleMaxJoints || m > kCycleMaxPose)) {
+    throw std::invalid_argument("robot: the cycle loss supports up to " +
+                                std::to_string(kCycleMaxJoints) + " joints and " +
+                                std::to_string(kCycleMaxPose) + " pose values");
   }
   if (ws.out.rows() != B) {
     ws.cycle_in.resize(B, n);
@@ -59,8 +68,7 @@ LossParts expost_loss(const Inn<T>& inn, const ConstRowMatRef<T>& theta,
     ws.cycle_in.bottomRightCorner(1, d) = ws.out.topRightCorner(1, d);
     inn.inverse(ws.cycle_in, ws.cycle_out, ws.cycle);
     double sum = 0;
-    // 16 pose values: a spatial arm's 9 pose features (robot/feature_view.hpp).
-    double theta_d[64], pose_d[16], J[16 * 64];
+    double theta_d[kCycleMaxJoints], pose_d[kCycleMaxPose], J[kCycleMaxPose * kCycleMaxJoints];
     for (Eigen::Index i = 0; i < B; ++i) {
       for (int j = 0; j < n; ++j) theta_d[j] = double(ws.cycle_out(i, j));
       robot->evaluate(theta_d, pose_d, grad ? J : nullptr);

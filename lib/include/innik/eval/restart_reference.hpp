@@ -11,8 +11,8 @@
 // agree only where basins are even. Solutions closer than `distinct` to an
 // earlier one are dropped, which thins dense parts. So the score says how
 // well a sampler covers the set the way restarts do; a second independent
-// restart sample of the same size gives the floor a perfect sampler of this
-// reference would reach (restart_reference_floor).
+// restart sample of the same size (restart_reference with draw 1) gives the
+// floor a perfect sampler of this reference would reach.
 #pragma once
 
 #include <cstdint>
@@ -54,7 +54,7 @@ struct RestartMmd {
 };
 
 // For each target i, samples rows i·k .. i·k + k − 1 (k = samples.rows() /
-// targets.rows()) against that target's reference. Throws
+// references.size()) against that target's reference. Throws
 // std::invalid_argument naming "references" or "samples" (sizes).
 RestartMmd restart_mmd(const std::vector<PosteriorTarget>& references, const RowMatrixXd& samples);
 

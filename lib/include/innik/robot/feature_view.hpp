@@ -21,6 +21,9 @@ namespace innik {
 // feature_dim + dof − error_dim (at least dof): the latents then match the
 // dimension of a target's solution set (7 − 6 = 1 for Panda's full pose).
 int expost_width(const Robot& robot);
+// Whether an ex-post network of this width fits the robot: at least its
+// joints, and at least one latent beside its pose features.
+bool expost_width_fits(const Robot& robot, int width);
 
 class PaddedFeatureView final : public Robot {
  public:
