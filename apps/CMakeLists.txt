@@ -11,6 +11,7 @@ add_executable(innik_cli
   eval_spatial.cpp
   cmd_compare.cpp
   cmd_solve.cpp
+  cmd_fk.cpp
   cmd_reproduce.cpp
   cmd_plot.cpp
   plot_common.cpp

@@ -11,6 +11,7 @@
 
 #include "commands.hpp"
 #include "innik/eval/bench_ik.hpp"
+#include "innik/eval/near_bench.hpp"
 #include "innik/solve/model_free.hpp"
 #include "lookup_option.hpp"
 #include "robot_option.hpp"
@@ -26,6 +27,8 @@ struct BenchArgs {
   std::string solvers = "bounded-lm,newton,slsqp,kdl-nr-jl,kdl-lma";
   PoseTableOptions lookup;
   bool json = false;
+  // --near MOVE: the solve_near protocol instead (near_bench.hpp).
+  double near_move = 0;
 };
 
 // TRAC-IK's README (its machine, 5 ms, 1e-5, 10 000 samples), by URDF name.
@@ -48,8 +51,41 @@ std::vector<std::string> split(const std::string& text) {
   return out;
 }
 
+// --near: solve_near(pose, q) with the front door's defaults (bounded LM,
+// 25 iterations per start, 1e-6), one call at a time on one thread.
+void run_near_bench(const BenchArgs& a, const std::shared_ptr<const SpatialChain>& robot) {
+  NearBenchOptions o;
+  o.targets = a.targets;
+  o.max_move = a.near_move;
+  o.seed = a.seed;
+  SolverOptions so;
+  so.time_cap = a.timeout_ms * 1e-3;
+  const NearBenchRow r = near_bench(Solver(robot, so), o);
+  if (a.json) {
+    const nlohmann::json j = {{"targets", r.targets}, {"max_move", o.max_move},
+                              {"within", o.within},   {"converged", r.converged},
+                              {"near", r.near},       {"share_near", r.share_near},
+                              {"mean_ms", r.mean_ms}, {"median_ms", r.median_ms},
+                              {"p99_ms", r.p99_ms},   {"max_distance", r.max_distance}};
+    std::cout << j.dump(2) << "\n";
+    return;
+  }
+  std::printf(
+      "%s: solve_near on %d targets, each a configuration q moved by <= %.3g per joint; "
+      "seed %llu, cap %.3g ms\n",
+      a.robot.urdf.c_str(), r.targets, o.max_move, static_cast<unsigned long long>(o.seed),
+      a.timeout_ms);
+  std::printf(
+      "first solution within %.3g of q (largest joint difference): %.2f%% (%d); "
+      "converged %d; largest difference %.3g\n",
+      o.within, 100 * r.share_near, r.near, r.converged, r.max_distance);
+  std::printf("per call: mean %.4f ms, median %.4f ms, p99 %.4f ms (one thread)\n", r.mean_ms,
+              r.median_ms, r.p99_ms);
+}
+
 void run_bench(const BenchArgs& a) {
   const auto robot = load_robot(a.robot);
+  if (a.near_move > 0) return run_near_bench(a, robot);
   BenchIkOptions o;
   o.targets = a.targets;
   o.timeout = a.timeout_ms * 1e-3;
@@ -137,6 +173,11 @@ void add_bench_ik_command(CLI::App& app) {
   cmd->add_option("--solvers", a->solvers,
                   "Comma-separated: bounded-lm, newton, slsqp, kdl-nr-jl, kdl-lma, lookup");
   add_lookup_options(cmd, &a->lookup);
+  auto* near = cmd->add_option("--near", a->near_move,
+                               "The solve_near protocol: targets move a configuration by at most "
+                               "this per joint (rad; TRAC-IK's benchmark otherwise)")
+                   ->check(CLI::PositiveNumber);
+  near->excludes(cmd->get_option("--solvers"))->excludes(cmd->get_option("--tolerance"));
   cmd->add_flag("--json", a->json, "One JSON row per solver");
   cmd->callback([a] { run_bench(*a); });
 }

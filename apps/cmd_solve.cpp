@@ -113,7 +113,10 @@ void add_solve_command(CLI::App& app) {
       "--solver", r->solver, "With --robot: bounded-lm, newton, slsqp, kdl-nr-jl, kdl-lma, lookup");
   auto* cap = cmd->add_option("--time-cap-ms", r->time_cap_ms,
                               "With --robot: time for the k solutions (ms)");
-  model->excludes(solver)->excludes(cap);
+  auto* near = cmd->add_option("--near", r->near,
+                               "With --robot: the current configuration q1,...,qn; solutions "
+                               "nearest to it first (the first start is it)");
+  model->excludes(solver)->excludes(cap)->excludes(near);
   for (CLI::Option* o : add_lookup_options(cmd, &r->lookup)) model->excludes(o);
   cmd->add_option("--pose", a->pose, "Target pose, comma-separated (x,y for a planar arm)")
       ->required();

@@ -42,7 +42,7 @@ void restore_interrupt_handlers() {
   std::signal(SIGTERM, SIG_DFL);
 }
 
-Eigen::VectorXd parse_pose(const std::string& text, int size) {
+Eigen::VectorXd parse_values(const std::string& text, int size, const std::string& option) {
   std::vector<double> values;
   std::stringstream in(text);
   std::string item;
@@ -56,23 +56,27 @@ Eigen::VectorXd parse_pose(const std::string& text, int size) {
     }
     while (used < item.size() && std::isspace(static_cast<unsigned char>(item[used]))) ++used;
     if (item.empty() || used != item.size()) {
-      throw std::invalid_argument("--pose: '" + item + "' is not a number (expected " +
+      throw std::invalid_argument(option + ": '" + item + "' is not a number (expected " +
                                   std::to_string(size) + " comma-separated values)");
     }
     if (!std::isfinite(v)) {
-      throw std::invalid_argument("--pose: values must be finite, got '" + item + "'");
+      throw std::invalid_argument(option + ": values must be finite, got '" + item + "'");
     }
     if (std::abs(v) > std::numeric_limits<float>::max()) {
       // The network runs in float: such a pose would become inf there.
-      throw std::invalid_argument("--pose: '" + item + "' is beyond the float range (3.4e38)");
+      throw std::invalid_argument(option + ": '" + item + "' is beyond the float range (3.4e38)");
     }
     values.push_back(v);
   }
   if (static_cast<int>(values.size()) != size || text.empty() || text.back() == ',') {
-    throw std::invalid_argument("--pose: expected " + std::to_string(size) +
+    throw std::invalid_argument(option + ": expected " + std::to_string(size) +
                                 " comma-separated values, got '" + text + "'");
   }
   return Eigen::Map<Eigen::VectorXd>(values.data(), size);
+}
+
+Eigen::VectorXd parse_pose(const std::string& text, int size) {
+  return parse_values(text, size, "--pose");
 }
 
 namespace {

@@ -48,8 +48,10 @@ std::vector<Solutions> solve_each(const Solver& solver, const RowMatrixXd& poses
   return out;
 }
 
-// "x,y" -> vector; throws std::invalid_argument naming --pose unless it
-// holds exactly `size` finite numbers.
+// "a,b,..." -> vector; throws std::invalid_argument naming `option` unless
+// it holds exactly `size` finite numbers within the float range.
+Eigen::VectorXd parse_values(const std::string& text, int size, const std::string& option);
+// parse_values for --pose.
 Eigen::VectorXd parse_pose(const std::string& text, int size);
 
 // The most solutions per pose compare and ablate score: their diversity and

@@ -10,6 +10,7 @@
 #include "innik/eval/bench_ik.hpp"
 #include "innik/robot/pose_target.hpp"
 #include "innik/solve/model_free.hpp"
+#include "innik/solve/robot_solver.hpp"
 
 namespace innik::cli {
 
@@ -116,15 +117,46 @@ Solutions unrefined_lookup(const LocalIk& local, const Eigen::VectorXd& target,
   return s;
 }
 
+// --near: the front door's solve_near (robot_solver.hpp) with the named
+// local method or lookup table; the solutions come back nearest first.
+Solutions solve_near(const SolveRobotArgs& a, const std::shared_ptr<const SpatialChain>& robot,
+                     const Eigen::VectorXd& target, const Eigen::VectorXd& near) {
+  if (!a.backend.empty() || a.seed_pull_given || a.no_refine) {
+    throw std::invalid_argument(std::string(a.no_refine          ? "--no-refine"
+                                            : !a.backend.empty() ? "--backend"
+                                                                 : "--seed-pull") +
+                                ": not with --near (it runs the solver's own local method)");
+  }
+  SolverOptions o;
+  o.time_cap = a.time_cap_ms * 1e-3;
+  o.position_tolerance = o.rotation_tolerance = a.tolerance;
+  o.seed = a.seed;
+  if (a.solver == "lookup") {
+    o.lookup_rows = a.lookup.rows;
+    o.starts_per_k = a.lookup.starts_per_k;
+  } else {
+    o.local_method = a.solver;
+  }
+  try {
+    return Solver(robot, o).solve_near(target, near, a.k);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--near: ") + e.what());
+  }
+}
+
 }  // namespace
 
 void run_solve_robot(const SolveRobotArgs& a) {
   const auto robot = load_robot(a.robot);
   const Eigen::VectorXd target = parse_spatial_pose(a.pose, *robot);
   if (!(a.time_cap_ms > 0)) throw std::invalid_argument("--time-cap-ms: must be > 0");
-  const std::unique_ptr<LocalIk> local = make_local(a, robot);
-  const Solutions s = a.no_refine ? unrefined_lookup(*local, target, a)
-                                  : solve_with_restarts(*local, target, restart_options(a));
+  const bool near = !a.near.empty();
+  const Eigen::VectorXd q_near =
+      near ? parse_values(a.near, robot->dof(), "--near") : Eigen::VectorXd();
+  const std::unique_ptr<LocalIk> local = near ? nullptr : make_local(a, robot);
+  const Solutions s = near          ? solve_near(a, robot, target, q_near)
+                      : a.no_refine ? unrefined_lookup(*local, target, a)
+                                    : solve_with_restarts(*local, target, restart_options(a));
   nlohmann::json rows = nlohmann::json::array();
   for (const Solution& x : s.solutions) {
     double p = 0, r = 0;
@@ -136,20 +168,25 @@ void run_solve_robot(const SolveRobotArgs& a) {
                     {"error", x.error},
                     {"within_limits", within_robot_limits(*robot, x.joints.data())},
                     {"converged", x.converged},
+                    {"termination", refine_termination_name(x.termination)},
                     {"iterations", x.iterations},
                     {"seconds", x.seconds}});
+    if (near) rows.back()["distance_to_near"] = (x.joints - q_near).norm();
   }
   if (a.json) {
     nlohmann::json j = {{"robot", a.robot.urdf},
                         {"chain", robot->id()},
                         {"solver", a.solver},
-                        {"local_method", local->name()},
+                        {"local_method", near ? a.solver : local->name()},
                         {"pose", to_json(target)},
                         {"k", a.k},
                         {"tolerance", a.tolerance},
                         {"solutions", rows},
                         {"converged", s.num_converged()},
+                        {"termination", solve_termination_name(s.summary.termination)},
+                        {"starts", s.summary.starts},
                         {"seconds", s.seconds}};
+    if (near) j["near"] = to_json(q_near);
     std::cout << j.dump(2) << "\n";
     return;
   }
@@ -168,8 +205,10 @@ void run_solve_robot(const SolveRobotArgs& a) {
                 x["converged"].get<bool>() ? "converged" : "NOT converged",
                 x["within_limits"].get<bool>() ? "" : " (outside limits)");
   }
-  std::printf("%d of %d distinct solutions within limits in %.3f ms\n", s.num_converged(), a.k,
-              1e3 * s.seconds);
+  std::printf("%d of %d distinct solutions within limits in %.3f ms (%s, %d starts)%s\n",
+              s.num_converged(), a.k, 1e3 * s.seconds,
+              solve_termination_name(s.summary.termination), s.summary.starts,
+              near ? "; nearest to --near first" : "");
 }
 
 }  // namespace innik::cli

@@ -13,6 +13,8 @@ namespace innik::cli {
 struct SolveRobotArgs {
   RobotArgs robot;
   std::string pose, solver = "bounded-lm";
+  // --near q1,...,qn: the current configuration; solutions nearest first.
+  std::string near;
   int k = 10;
   double time_cap_ms = 5, tolerance = 1e-6;
   std::uint64_t seed = 0;

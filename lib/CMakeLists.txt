@@ -14,6 +14,7 @@ add_library(innik
   src/density/mmd.cpp
   src/eval/bench_ik.cpp
   src/eval/metrics.cpp
+  src/eval/near_bench.cpp
   src/eval/radius_bands.cpp
   src/eval/restart_reference.cpp
   src/eval/seed_samples.cpp
@@ -55,6 +56,8 @@ add_library(innik
   src/solve/model_free.cpp
   src/solve/solutions.cpp
   src/solve/solver.cpp
+  src/solve/robot_solver.cpp
+  src/solve/termination.cpp
   src/train/bidirectional.cpp
   src/train/conditional_loss.cpp
   src/train/conditional_train.cpp

@@ -51,6 +51,7 @@ innik_add_test(solve/refine)
 innik_add_test(solve/refine_checks)
 innik_add_test(solve/bounded_lm)
 innik_add_test(solve/restarts)
+innik_add_test(solve/robot_solver)
 innik_add_test(solve/spatial_solvers)
 innik_add_test(solve/newton)
 innik_add_test(density/mmd)
@@ -78,6 +79,11 @@ if(TARGET innik_cli)
     COMMAND innik_solve_example ${PROJECT_SOURCE_DIR}/models/planar4-expost-w32.innik)
   add_test(NAME train_example
     COMMAND innik_train_example ${CMAKE_CURRENT_BINARY_DIR}/train_example.innik)
+  # The library guide's opening program, from the repository root.
+  add_test(NAME spatial_example COMMAND innik_spatial_example
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(spatial_example PROPERTIES
+    PASS_REGULAR_EXPRESSION "5 solutions in .* ms \\(found-k\\).*nearest: .*model:conditional: 5 solutions")
   if(INNIK_INSTALL)
     add_test(NAME consumer_package
       COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}

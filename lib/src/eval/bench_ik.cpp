@@ -7,6 +7,7 @@
 
 #include "innik/core/random.hpp"
 #include "innik/core/random_streams.hpp"
+#include "innik/robot/prior.hpp"
 
 namespace innik {
 
@@ -27,30 +28,15 @@ bool BenchIkOptions::is_valid(std::string* why) const {
 
 std::vector<Eigen::VectorXd> bench_ik_targets(const Robot& robot, int count, std::uint64_t seed) {
   if (count < 1) throw std::invalid_argument("targets: must be >= 1");
-  constexpr double kPi = 3.14159265358979323846;
-  const Eigen::VectorXd lo = robot.lower_limits(), hi = robot.upper_limits();
   Rng rng(stream_seed(seed, StreamDomain::kBenchTargets));
   std::vector<Eigen::VectorXd> targets;
   targets.reserve(static_cast<std::size_t>(count));
   Eigen::VectorXd theta(robot.dof());
   for (int i = 0; i < count; ++i) {
-    for (int j = 0; j < robot.dof(); ++j) {
-      const double a = std::isfinite(lo[j]) ? lo[j] : -kPi;
-      const double b = std::isfinite(hi[j]) ? hi[j] : kPi;
-      theta[j] = a + (b - a) * rng.uniform();
-    }
+    uniform_within_limits(robot, rng, theta.data());
     targets.push_back(robot.forward(theta));
   }
   return targets;
-}
-
-void split_pose_error(const Robot& robot, const double* theta, const double* target,
-                      double* position, double* rotation) {
-  Eigen::VectorXd e(robot.error_dim());
-  robot.pose_error(theta, target, e.data(), nullptr);
-  const int np = std::min<int>(3, static_cast<int>(e.size()));
-  *position = e.head(np).norm();
-  *rotation = e.size() > 3 ? e.tail(e.size() - 3).norm() : 0.0;
 }
 
 BenchIkRow bench_ik_row(const LocalIk& local, const std::string& name,

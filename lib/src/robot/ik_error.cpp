@@ -49,4 +49,13 @@ IkErrorStats ik_error_stats(const Robot& robot, const RowMatrixXd& thetas,
   return s;
 }
 
+void split_pose_error(const Robot& robot, const double* theta, const double* target,
+                      double* position, double* rotation) {
+  Eigen::VectorXd e(robot.error_dim());
+  robot.pose_error(theta, target, e.data(), nullptr);
+  const int np = std::min<int>(3, static_cast<int>(e.size()));
+  *position = e.head(np).norm();
+  *rotation = e.size() > 3 ? e.tail(e.size() - 3).norm() : 0.0;
+}
+
 }  // namespace innik

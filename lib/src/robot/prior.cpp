@@ -4,6 +4,7 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 namespace innik {
 namespace {
@@ -87,6 +88,21 @@ JointPrior JointPrior::paper(int dof, double std) {
   return JointPrior(Eigen::VectorXd::Zero(dof), Eigen::VectorXd::Constant(dof, std));
 }
 
+std::pair<double, double> uniform_interval(double lower, double upper) {
+  const bool lo_finite = std::isfinite(lower), hi_finite = std::isfinite(upper);
+  const double lo = lo_finite ? lower : (hi_finite ? upper - 2 * M_PI : -M_PI);
+  const double hi = hi_finite ? upper : lo + 2 * M_PI;
+  return {lo, hi};
+}
+
+void uniform_within_limits(const Robot& robot, Rng& rng, double* theta) {
+  const Eigen::VectorXd lower = robot.lower_limits(), upper = robot.upper_limits();
+  for (int j = 0; j < robot.dof(); ++j) {
+    const auto [lo, hi] = uniform_interval(lower[j], upper[j]);
+    theta[j] = uniform_on(lo, hi, rng);
+  }
+}
+
 JointPrior JointPrior::uniform(Eigen::VectorXd lower, Eigen::VectorXd upper) {
   const Eigen::Index n = lower.size();
   if (n < 1) throw std::invalid_argument("lower: the prior needs >= 1 joint");
@@ -102,9 +118,7 @@ JointPrior JointPrior::uniform(Eigen::VectorXd lower, Eigen::VectorXd upper) {
           << " (a uniform prior needs an interval)";
       throw std::invalid_argument(msg.str());
     }
-    const bool lo_finite = std::isfinite(lower[j]), hi_finite = std::isfinite(upper[j]);
-    lo[j] = lo_finite ? lower[j] : (hi_finite ? upper[j] - 2 * M_PI : -M_PI);
-    hi[j] = hi_finite ? upper[j] : lo[j] + 2 * M_PI;
+    std::tie(lo[j], hi[j]) = uniform_interval(lower[j], upper[j]);
   }
   const Eigen::VectorXd mean = 0.5 * (lo + hi);
   const Eigen::VectorXd std = (hi - lo) / std::sqrt(12.0);
@@ -151,8 +165,7 @@ bool JointPrior::within_limits(const double* theta) const {
 void JointPrior::sample(Rng& rng, double* theta) const {
   if (kind_ == PriorKind::kUniform) {
     for (Eigen::Index j = 0; j < mean_.size(); ++j) {
-      const double lo = sample_lower_[j], hi = sample_upper_[j];
-      theta[j] = std::min(lo + (hi - lo) * rng.uniform(), hi);
+      theta[j] = uniform_on(sample_lower_[j], sample_upper_[j], rng);
     }
     return;
   }

@@ -93,21 +93,39 @@ BoundedLmResult bounded_lm(const LeastSquares& problem, const double* lower, con
       }
     }
     // Free joints: not held on a bound by a gradient pointing out of the box.
-    int nf = 0;
+    bool held[kN];
     for (int j = 0; j < n; ++j) {
-      const bool held = (theta[j] <= lo[j] && g[j] > 0) || (theta[j] >= hi[j] && g[j] < 0);
-      if (!held) free_index[nf++] = j;
+      held[j] = (theta[j] <= lo[j] && g[j] > 0) || (theta[j] >= hi[j] && g[j] < 0);
     }
-    A.resize(nf, nf);
-    VecN b(nf);
-    for (int a = 0; a < nf; ++a) {
-      for (int c = 0; c < nf; ++c) A(a, c) = JtJ(free_index[a], free_index[c]);
-      A(a, a) += mu;
-      b[a] = -g[free_index[a]];
+    // A joint on a bound that the damped Gauss–Newton step would push out
+    // is held too and the step solved again: projecting such a step instead
+    // cuts it every iteration, and a solution on a joint limit (a target
+    // reached with one joint at its stop) was then approached sublinearly,
+    // often not within 25 iterations (solve_near's misses: docs/spatial.md).
+    for (int pass = 0; pass <= n; ++pass) {
+      int nf = 0;
+      for (int j = 0; j < n; ++j) {
+        if (!held[j]) free_index[nf++] = j;
+      }
+      A.resize(nf, nf);
+      VecN b(nf);
+      for (int a = 0; a < nf; ++a) {
+        for (int c = 0; c < nf; ++c) A(a, c) = JtJ(free_index[a], free_index[c]);
+        A(a, a) += mu;
+        b[a] = -g[free_index[a]];
+      }
+      const VecN d = A.llt().solve(b);
+      step.setZero();
+      bool pushed_out = false;
+      for (int a = 0; a < nf; ++a) {
+        const int j = free_index[a];
+        step[j] = d[a];
+        if ((theta[j] <= lo[j] && d[a] < 0) || (theta[j] >= hi[j] && d[a] > 0)) {
+          held[j] = pushed_out = true;
+        }
+      }
+      if (!pushed_out) break;
     }
-    const VecN d = A.llt().solve(b);
-    step.setZero();
-    for (int a = 0; a < nf; ++a) step[free_index[a]] = d[a];
     for (int j = 0; j < n; ++j) trial[j] = std::clamp(theta[j] + step[j], lo[j], hi[j]);
     step = trial - theta;  // the projected step: the model is taken at it
     ++result.iterations;

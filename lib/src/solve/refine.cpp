@@ -200,24 +200,4 @@ RefineBackend refine_backend_from_name(const std::string& name) {
                               "' (expected tiny, ceres or bounded)");
 }
 
-const char* refine_termination_name(RefineTermination termination) {
-  switch (termination) {
-    case RefineTermination::kNotRun:
-      return "not-run";
-    case RefineTermination::kReachedTolerance:
-      return "reached-tolerance";
-    case RefineTermination::kFunctionTolerance:
-      return "function-tolerance";
-    case RefineTermination::kGradientTolerance:
-      return "gradient-tolerance";
-    case RefineTermination::kParameterTolerance:
-      return "parameter-tolerance";
-    case RefineTermination::kMaxIterations:
-      return "max-iterations";
-    case RefineTermination::kFailure:
-      return "failure";
-  }
-  return "unknown";
-}
-
 }  // namespace innik

@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 
+#include "innik/robot/ik_error.hpp"
 #include "innik/robot/kinematics.hpp"
 #include "innik/solve/restarts.hpp"
 
@@ -39,12 +40,6 @@ struct BenchIkRow {
 // The targets: poses (pose_dim) of configurations uniform within the limits
 // ([-π, π] for an unbounded joint), from Rng(seed).
 std::vector<Eigen::VectorXd> bench_ik_targets(const Robot& robot, int count, std::uint64_t seed);
-
-// Position and rotation parts of the pose error of theta at target: the
-// first three error values (metres) and the rest (radians; 0 for a
-// position-only task), each as a Euclidean norm.
-void split_pose_error(const Robot& robot, const double* theta, const double* target,
-                      double* position, double* rotation);
 
 // One row: local from the mid-limit seed with random restarts until the
 // timeout (restarts = false: the first start only; the local method then

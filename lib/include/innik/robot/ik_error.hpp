@@ -27,4 +27,11 @@ struct IkErrorStats {
 IkErrorStats ik_error_stats(const Robot& robot, const RowMatrixXd& thetas,
                             const RowMatrixXd& targets);
 
+// Position and rotation parts of the pose error of theta at target
+// (Robot::pose_error): the first three error values (the length unit; both
+// values of a planar arm) and the rest (rad; 0 for position-only and planar
+// tasks), each as a Euclidean norm.
+void split_pose_error(const Robot& robot, const double* theta, const double* target,
+                      double* position, double* rotation);
+
 }  // namespace innik

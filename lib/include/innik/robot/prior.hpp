@@ -9,13 +9,29 @@
 // parameter bounds in refinement.
 #pragma once
 
+#include <utility>
+
 #include <Eigen/Core>
 
 #include "innik/core/random.hpp"
+#include "innik/robot/kinematics.hpp"
 
 namespace innik {
 
 enum class PriorKind { kGaussian, kUniform };
+
+// The one "uniform within the limits" rule (uniform priors, restart starts,
+// bench targets): the interval a joint's draws span is [lower, upper] when
+// both are finite, one turn from the finite bound of a one-sided joint, and
+// [-π, π] for an unbounded one. lower < upper, neither NaN.
+std::pair<double, double> uniform_interval(double lower, double upper);
+// One draw of every joint of robot uniform on its uniform_interval.
+void uniform_within_limits(const Robot& robot, Rng& rng, double* theta);
+// One draw uniform on [lo, hi] (finite, lo <= hi), never above hi.
+inline double uniform_on(double lo, double hi, Rng& rng) {
+  const double t = lo + (hi - lo) * rng.uniform();
+  return t < hi ? t : hi;
+}
 
 class JointPrior {
  public:

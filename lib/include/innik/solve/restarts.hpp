@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -70,34 +71,58 @@ std::unique_ptr<LocalIk> make_slsqp_ik(std::shared_ptr<const Robot> robot, doubl
 std::unique_ptr<LocalIk> make_refine_ik(std::shared_ptr<const Robot> robot,
                                         const RefineOptions& options);
 
+// Largest wall-clock cap a solve accepts (s): a cap is for a control loop
+// or a planner, and a larger one is a unit mistake (ms given as s).
+inline constexpr double kMaxTimeCap = 3600;
+// RestartOptions::max_starts when no count bounds the solve.
+inline constexpr int kUnlimitedStarts = 1 << 30;
+
 struct RestartOptions {
-  // Distinct converged solutions wanted, >= 1.
+  // Distinct accepted solutions wanted, in [1, kMaxSolutions].
   int k = 1;
-  // Wall-clock cap of the whole solve (s), > 0. The loop checks it between
-  // local runs, so one run may overshoot it by its own length.
+  // Wall-clock cap of the whole solve (s), in [0, kMaxTimeCap]; 0: none
+  // (then max_starts must be below kUnlimitedStarts). The loop checks it
+  // between local runs, so one run may overshoot it by its own length.
   double time_cap = 5e-3;
   // At most this many starts, >= 1 (1: the first start only).
-  int max_starts = 1 << 30;
-  // Converged: ‖e‖ <= tolerance and within limits, > 0.
+  int max_starts = kUnlimitedStarts;
+  // Converged: ‖e‖ <= tolerance and within limits, > 0; with
+  // rotation_tolerance > 0 instead the position part <= tolerance and the
+  // rotation part <= rotation_tolerance (split_pose_error).
   double tolerance = 1e-6;
+  double rotation_tolerance = 0;
   // Two converged solutions are distinct when some joint differs by more
   // than this (rad or m), > 0.
   double distinct = 1e-2;
+  // Starts tried before all others (solve_near: the current configuration),
+  // each of dof finite values, clamped into the limits. A run from one that
+  // does not converge is continued from where it stopped, up to
+  // first_start_runs runs in all (>= 1), before the next start: a solution
+  // near the start is worth more than a fresh start's (each run counts as a
+  // start).
+  std::vector<Eigen::VectorXd> first_starts;
+  int first_start_runs = 1;
   // First start at the mid-limit configuration (0 for an unbounded joint),
   // as TRAC-IK's benchmark seeds every solver; then uniform within the
-  // limits ([-π, π] for an unbounded joint). A method's preferred starts
+  // limits (uniform_within_limits, robot/prior.hpp). A method's preferred starts
   // (LocalIk::preferred_starts) come first and replace the mid-limit one.
   bool first_from_mid = true;
+  // A predicate on each converged, distinct solution; the ones it refuses
+  // do not count towards k (Solutions::summary.rejected). Empty: accept all.
+  std::function<bool(const Eigen::VectorXd& joints)> accept;
   std::uint64_t seed = 0;
 
   bool is_valid(std::string* why) const;
 };
 
-// Up to k distinct converged solutions for target (robot pose_dim values),
-// in the order found; when none converged, the single best one
-// (converged = false, its best error): an unreachable target is no error.
-// Solution::error is the pose-error norm ‖e‖. Throws std::invalid_argument
-// naming "target" (size, non-finite) or the invalid option.
+// Up to k distinct accepted solutions for target (robot pose_dim values),
+// in the order found; when none was accepted, the single best converged-or-
+// not one (converged = false, its best error): an unreachable target is no
+// error. Solution::error is the pose-error norm ‖e‖, with its position and
+// rotation parts; Solutions::summary says why the loop stopped. Throws
+// std::invalid_argument naming "target" (size, non-finite, a zero or far
+// from unit quaternion of a full-pose target: pose_target.hpp) or the
+// invalid option.
 Solutions solve_with_restarts(const LocalIk& local, const Eigen::VectorXd& target,
                               const RestartOptions& options);
 

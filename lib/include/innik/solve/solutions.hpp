@@ -28,12 +28,24 @@ struct Solution {
   RefineTermination termination = RefineTermination::kNotRun;  // why it stopped
   int iterations = -1;                                         // refinement iterations
   double seconds = -1;  // time spent on this solution (its refinement)
+  // Spatial solves (the restart loop): the position part of the pose error
+  // (length unit) and the rotation part (rad; 0 for position-only and
+  // planar tasks); -1 where the solver does not split the error.
+  double position_error = -1, rotation_error = -1;
+};
+
+// How a whole solve went (the restart loop fills it; innik::Solver).
+struct SolveSummary {
+  SolveTermination termination = SolveTermination::kNotRun;
+  int starts = 0;    // local runs made
+  int rejected = 0;  // converged, distinct solutions the accept predicate refused
 };
 
 struct Solutions {
   Eigen::VectorXd pose;             // the target
   std::vector<Solution> solutions;  // k of them
   double seconds = -1;              // wall time of the whole solve
+  SolveSummary summary;             // why it stopped, starts, rejections
 
   int size() const { return static_cast<int>(solutions.size()); }
   int num_converged() const;

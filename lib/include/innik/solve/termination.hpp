@@ -1,5 +1,6 @@
-// Why a solver stopped working on one solution: refinement's minimisers and
-// the baselines report it the same way (RefineSummary, Solution).
+// Why a solver stopped working on one solution (refinement's minimisers and
+// the baselines report it the same way: RefineSummary, Solution), and why a
+// whole solve stopped (Solutions::summary).
 #pragma once
 
 namespace innik {
@@ -19,5 +20,17 @@ enum class RefineTermination {
 // "not-run", "reached-tolerance", "function-tolerance", "gradient-tolerance",
 // "parameter-tolerance", "max-iterations", "failure".
 const char* refine_termination_name(RefineTermination termination);
+
+// Why a whole solve (the restart loop, innik::Solver) stopped.
+enum class SolveTermination {
+  kNotRun,       // not a restart-loop solve (the planar IkSolver, NR)
+  kFoundK,       // k distinct accepted solutions found
+  kTimeCap,      // the wall-clock cap ran out first
+  kStartBudget,  // the count of starts ran out first
+  kUnreachable,  // the target lies beyond the robot's reach: one start only
+};
+
+// "not-run", "found-k", "time-cap", "start-budget", "unreachable".
+const char* solve_termination_name(SolveTermination termination);
 
 }  // namespace innik
