@@ -15,6 +15,7 @@
 #include "innik/robot/urdf.hpp"
 #include "innik/solve/solver.hpp"
 #include "innik/train/conditional_train.hpp"
+#include "tiny_training_data.hpp"
 
 namespace innik {
 namespace {
@@ -177,6 +178,75 @@ TEST(ConditionalModel, LoaderRefusesANetworkThatOverflowsFloat) {
   } catch (const FileError& e) {
     EXPECT_NE(std::string(e.what()).find("overflow"), std::string::npos) << e.what();
   }
+}
+
+// A conditional network of the paper's 4-joint arm after one epoch of
+// training (with softflow: the file must carry that flag too).
+ConditionalInn<float> trained_planar_net(bool softflow) {
+  ConditionalInnConfig c;
+  c.dof = 4;
+  c.dim = 4;
+  c.softflow = softflow;
+  c.cond_dim = 2 + (softflow ? 1 : 0);
+  c.blocks = 4;
+  c.hidden = 32;
+  c.seed = 3;
+  ConditionalInn<float> net(c);
+  const DataSplits& data = innik::testing::tiny_data();
+  fit_condition_normalization(net, innik::testing::tiny_robot(), data.train);
+  TrainOptions o;
+  o.epochs = 1;
+  o.batch = 200;
+  o.schedule.lr = 3e-3;
+  o.seed = 5;
+  o.validation_samples = 2000;
+  ConditionalTrainOptions t;
+  if (softflow) t.softflow_max = 0.02;
+  train_conditional(net, innik::testing::tiny_robot(), data, o, t);
+  return net;
+}
+
+IkModel planar_model(const ConditionalInn<float>& net) {
+  ModelProvenance provenance;
+  provenance.method = "conditional";
+  return IkModel(planar4(), JointPrior::paper(4), std::make_shared<ConditionalInn<float>>(net),
+                 provenance);
+}
+
+// The file carries the network exactly, and IkSolver seeds from it: equal
+// seeds before and after, refined to the tolerance.
+TEST(ConditionalModel, RoundTripAndSolverSeeds) {
+  const ConditionalInn<float> net = trained_planar_net(true);
+  const auto before = std::make_shared<const IkModel>(planar_model(net));
+  const auto after = std::make_shared<const IkModel>(decode_model(encode_model(*before), "mem"));
+  ASSERT_TRUE(after->conditional() != nullptr);
+  EXPECT_EQ(after->conditional()->params(), net.params());
+  EXPECT_EQ(after->conditional()->permutations(), net.permutations());
+  EXPECT_EQ(after->conditional()->cond_std(), net.cond_std());
+  EXPECT_TRUE(after->conditional()->config().softflow);
+  const Eigen::Vector2d pose = innik::testing::tiny_data().test.pose.row(0).transpose();
+  const Solutions a = IkSolver(before).solve(pose, 8), b = IkSolver(after).solve(pose, 8);
+  for (int i = 0; i < 8; ++i) {
+    EXPECT_EQ(a.solutions[i].seed, b.solutions[i].seed);
+    EXPECT_TRUE(b.solutions[i].converged);
+  }
+  SolveOptions cold;
+  cold.temperature = 0.25;
+  cold.refine_seeds = false;
+  const Solutions t = IkSolver(after, cold).solve(pose, 8);
+  EXPECT_NE(t.solutions[0].seed, a.solutions[0].seed);
+  SolveOptions bad;
+  bad.temperature = 0;
+  innik::testing::expect_invalid([&] { IkSolver s(after, bad); }, "temperature");
+}
+
+TEST(ConditionalModel, LoaderRefusesAConditionalNetOfTheWrongSize) {
+  std::string bytes = encode_model(conditional_model(planar4()));
+  const std::string key = "\\\"dof\\\":4";
+  const auto at = bytes.find(key);
+  ASSERT_NE(at, std::string::npos);
+  bytes.replace(at, key.size(), "\\\"dof\\\":5");
+  EXPECT_THROW(decode_model(bytes, "mem"), FileError);
 }
 
 }  // namespace

@@ -1,12 +1,8 @@
 // Data-parallel INN passes (a ThreadPool on the workspace): the same
 // outputs, log-dets and gradients as one thread up to float rounding,
-// bit-identical from run to run for a given thread count; and the pool
-// itself (every index once, exceptions come back).
+// bit-identical from run to run for a given thread count (the pool itself:
+// tests/core/thread_pool_test.cpp).
 #include <gtest/gtest.h>
-
-#include <atomic>
-#include <stdexcept>
-#include <vector>
 
 #include "innik/core/random.hpp"
 #include "innik/core/thread_pool.hpp"
@@ -100,28 +96,6 @@ TEST(ParallelInn, SmallBatchesStayOnOneThread) {
   const Passes a = run(inn, x, &pool), one = run(inn, x, nullptr);
   // Below 2·kMinRowsPerThread rows nothing is split: bit-identical.
   EXPECT_TRUE(a.out == one.out && a.grad == one.grad);
-}
-
-TEST(ThreadPool, RunsEveryIndexOnceAndRethrows) {
-  ThreadPool pool(3);
-  EXPECT_EQ(pool.size(), 3);
-  for (int round = 0; round < 50; ++round) {
-    std::vector<std::atomic<int>> hits(3);
-    auto count = [&](int i) { hits[i]++; };
-    pool.run(count);
-    for (auto& h : hits) EXPECT_EQ(h.load(), 1);
-  }
-  auto fail = [](int i) {
-    if (i == 2) throw std::runtime_error("task 2");
-  };
-  EXPECT_THROW(pool.run(fail), std::runtime_error);
-  int calls = 0;
-  auto ok = [&](int i) {
-    if (i == 0) ++calls;
-  };
-  pool.run(ok);  // still usable after an exception
-  EXPECT_EQ(calls, 1);
-  EXPECT_THROW(ThreadPool(0), std::invalid_argument);
 }
 
 }  // namespace

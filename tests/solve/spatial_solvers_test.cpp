@@ -10,7 +10,6 @@
 #include <gtest/gtest.h>
 
 #include "innik/core/random.hpp"
-#include "innik/eval/bench_ik.hpp"
 #include "innik/robot/prior.hpp"
 #include "innik/robot/urdf.hpp"
 #include "innik/solve/model_free.hpp"
@@ -185,23 +184,6 @@ TEST(SpatialSolvers, UnknownSolverAndPlanarKdlAreRefusedNamingThem) {
   EXPECT_THROW(make_model_free_ik("kdl-lma", planar, 1e-6, 5e-3), std::invalid_argument);
   EXPECT_THROW(make_model_free_ik("kdl-nr-jl", robot("panda", PoseTask::kPosition), 1e-6, 5e-3),
                std::invalid_argument);
-}
-
-// bench_ik_row on a handful of targets: the row's fields are consistent.
-TEST(BenchIk, RowIsConsistent) {
-  const auto arm = robot("panda");
-  BenchIkOptions o;
-  o.targets = 30;
-  const auto targets = bench_ik_targets(*arm, o.targets, 1);
-  ASSERT_EQ(targets.size(), 30u);
-  const auto local = make_model_free_ik("bounded-lm", arm, o.tolerance, o.timeout);
-  const BenchIkRow row = bench_ik_row(*local, "bounded-lm", targets, o);
-  EXPECT_EQ(row.targets, 30);
-  EXPECT_DOUBLE_EQ(row.success, row.solved / 30.0);
-  EXPECT_GE(row.solved, 29);
-  EXPECT_GT(row.mean_ms, 0);
-  EXPECT_LE(row.median_ms, row.p99_ms);
-  EXPECT_LE(std::hypot(row.max_position_error, row.max_rotation_error), o.tolerance);
 }
 
 }  // namespace

@@ -7,12 +7,8 @@
 #include <string>
 
 #include "expect_invalid.hpp"
-#include "innik/core/file_error.hpp"
-#include "innik/data/resample.hpp"
-#include "innik/eval/radius_bands.hpp"
-#include "innik/model/model.hpp"
 #include "innik/nn/conditional_sampling.hpp"
-#include "innik/solve/solver.hpp"
+#include "innik/robot/ik_error.hpp"
 #include "tiny_training_data.hpp"
 
 namespace innik {
@@ -102,83 +98,6 @@ TEST(ConditionalTrain, ResumedRunEqualsUninterruptedRun) {
   innik::testing::expect_invalid([&] { train_conditional(resumed, robot(), data(), other, {}); },
                                  "resume");
   std::remove(ckpt.c_str());
-}
-
-IkModel conditional_model(const ConditionalInn<float>& net) {
-  ModelProvenance provenance;
-  provenance.method = "conditional";
-  return IkModel(std::make_shared<PlanarChain>(robot()), JointPrior::paper(4),
-                 std::make_shared<ConditionalInn<float>>(net), provenance);
-}
-
-// The file carries the network exactly, and IkSolver seeds from it: equal
-// seeds before and after, refined to the tolerance.
-TEST(ConditionalModel, RoundTripAndSolverSeeds) {
-  ConditionalInn<float> net = tiny_net(true);
-  ConditionalTrainOptions c;
-  c.softflow_max = 0.02;
-  train_conditional(net, robot(), data(), tiny_options(1), c);
-  const auto before = std::make_shared<const IkModel>(conditional_model(net));
-  const auto after = std::make_shared<const IkModel>(decode_model(encode_model(*before), "mem"));
-  ASSERT_TRUE(after->conditional() != nullptr);
-  EXPECT_EQ(after->conditional()->params(), net.params());
-  EXPECT_EQ(after->conditional()->permutations(), net.permutations());
-  EXPECT_EQ(after->conditional()->cond_std(), net.cond_std());
-  EXPECT_TRUE(after->conditional()->config().softflow);
-  const Eigen::Vector2d pose = data().test.pose.row(0).transpose();
-  const Solutions a = IkSolver(before).solve(pose, 8), b = IkSolver(after).solve(pose, 8);
-  for (int i = 0; i < 8; ++i) {
-    EXPECT_EQ(a.solutions[i].seed, b.solutions[i].seed);
-    EXPECT_TRUE(b.solutions[i].converged);
-  }
-  SolveOptions cold;
-  cold.temperature = 0.25;
-  cold.refine_seeds = false;
-  const Solutions t = IkSolver(after, cold).solve(pose, 8);
-  EXPECT_NE(t.solutions[0].seed, a.solutions[0].seed);
-  SolveOptions bad;
-  bad.temperature = 0;
-  innik::testing::expect_invalid([&] { IkSolver s(after, bad); }, "temperature");
-}
-
-TEST(ConditionalModel, LoaderRefusesAConditionalNetOfTheWrongSize) {
-  IkModel m = conditional_model(tiny_net());
-  std::string bytes = encode_model(m);
-  const std::string key = "\\\"dof\\\":4";
-  const auto at = bytes.find(key);
-  ASSERT_NE(at, std::string::npos);
-  bytes.replace(at, key.size(), "\\\"dof\\\":5");
-  EXPECT_THROW(decode_model(bytes, "mem"), FileError);
-}
-
-// 90 % of the rows in one histogram cell, 10 % in another: weights 1 and 9
-// give even halves; a cap of 2 gives 0.1·2 / (0.9 + 0.2) = 0.18.
-TEST(Resample, InverseDensityEvensOutAndRespectsTheCap) {
-  Dataset d;
-  d.theta = RowMatrixXd::Zero(10000, 1);
-  d.pose = RowMatrixXd::Zero(10000, 2);
-  for (int i = 0; i < 1000; ++i) d.pose.row(i) << 1.0, 1.0;
-  for (int i = 0; i < 1000; ++i) d.theta(i, 0) = 1;
-  ResampleOptions o;
-  o.bins = 4;
-  EXPECT_NEAR(resample_inverse_density(d, o).theta.mean(), 0.5, 0.02);
-  o.cap = 2;
-  EXPECT_NEAR(resample_inverse_density(d, o).theta.mean(), 0.2 / 1.1, 0.02);
-  o.cap = 0.5;
-  innik::testing::expect_invalid([&] { resample_inverse_density(d, o); }, "cap");
-}
-
-TEST(RadiusBands, UniformTargetsStayInTheSupportAndBandsPartition) {
-  const RowMatrixXd all = uniform_workspace_targets(robot(), 4000, 1);
-  EXPECT_LE(all.rowwise().norm().maxCoeff(), 2.5);
-  EXPECT_LT(all.col(0).minCoeff(), -2.0);  // the whole disc
-  const RowMatrixXd seen = uniform_workspace_targets(robot(), 4000, 1, &data().train.pose, 10);
-  EXPECT_GT(seen.col(0).minCoeff(), -2.0);  // the prior never reaches behind the base
-  const auto model = std::make_shared<const IkModel>(conditional_model(tiny_net()));
-  const RadiusBandReport r = radius_band_errors(IkSolver(model), seen.topRows(300), 2);
-  ASSERT_EQ(r.bands.size(), 3u);
-  EXPECT_EQ(r.bands[0].targets + r.bands[1].targets + r.bands[2].targets, 300);
-  EXPECT_EQ(r.overall.count, 600);
 }
 
 }  // namespace
