@@ -7,9 +7,13 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
+
+#include "innik/eval/bench_ik.hpp"
+#include "innik/robot/urdf.hpp"
 
 namespace innik {
 namespace {
@@ -107,18 +111,32 @@ TEST(BenchIkCli, KdlLmaRunsToTheEnd) {
   EXPECT_EQ(j[1]["solver"], "kdl-nr-jl");
 }
 
+// All k solutions converge (bounded LM on Panda: well within the cap), and
+// each one's printed errors and limits check are those its joints give,
+// recomputed here from the robot's pose error.
 TEST(SolveRobotCli, SolutionsCarryTheirErrorsAndTheLimitsCheck) {
   // FK of Panda at its mid-limit configuration, rounded (so not exact).
   const Outcome r = run_innik({"solve", "--robot", kPanda, "--pose", "0.4,0.1,0.5,0,1,0,0", "-k",
-                               "3", "--time-cap-ms", "50", "--json"});
+                               "3", "--time-cap-ms", "200", "--json"});
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  ASSERT_GE(j["solutions"].size(), 1u);
+  EXPECT_EQ(j["converged"], 3);
+  ASSERT_EQ(j["solutions"].size(), 3u);
+  const auto robot = load_urdf(kPanda);
+  const std::vector<double> pose = j["pose"].get<std::vector<double>>();
   for (const auto& s : j["solutions"]) {
-    ASSERT_TRUE(s["within_limits"].get<bool>());
-    if (!s["converged"].get<bool>()) continue;
-    EXPECT_LE(s["position_error"].get<double>(), 1e-6);
-    EXPECT_LE(s["rotation_error"].get<double>(), 1e-6);
+    const std::vector<double> joints = s["joints"].get<std::vector<double>>();
+    ASSERT_EQ(joints.size(), 7u);
+    double position = -1, rotation = -1;
+    split_pose_error(*robot, joints.data(), pose.data(), &position, &rotation);
+    EXPECT_NEAR(s["position_error"].get<double>(), position, 1e-15);
+    EXPECT_NEAR(s["rotation_error"].get<double>(), rotation, 1e-15);
+    EXPECT_NEAR(s["error"].get<double>(), std::hypot(position, rotation), 1e-15);
+    EXPECT_EQ(s["within_limits"].get<bool>(), within_robot_limits(*robot, joints.data()));
+    EXPECT_TRUE(s["within_limits"].get<bool>());
+    EXPECT_TRUE(s["converged"].get<bool>());
+    EXPECT_LE(position, 1e-6);
+    EXPECT_LE(rotation, 1e-6);
   }
 }
 

@@ -7,6 +7,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -16,6 +17,7 @@
 #include "innik/data/dataset.hpp"
 #include "innik/eval/spatial_errors.hpp"
 #include "innik/model/model.hpp"
+#include "innik/nn/inn_batch.hpp"
 #include "innik/core/random.hpp"
 #include "innik/robot/prior.hpp"
 #include "innik/robot/urdf.hpp"
@@ -36,7 +38,7 @@ nlohmann::json last_json(const std::string& output) {
   return nlohmann::json::parse(output.substr(output.find('{')));
 }
 
-// A few seconds of training: 2 (or `epochs`) epochs of 8000 Panda poses.
+// Seconds of training: 2 (or `epochs`) epochs of 8000 Panda poses.
 std::string train_panda(const std::string& method, bool position_only,
                         const std::string& epochs = "2") {
   const std::string out = temp_path("panda-" + method + (position_only ? "-pos" : ""));
@@ -50,7 +52,7 @@ std::string train_panda(const std::string& method, bool position_only,
 }
 
 TEST(SpatialModelCli, ConditionalOnTheFullPoseTrainsEvaluatesAndRefines) {
-  const std::string model = train_panda("conditional", false);
+  const std::string model = train_panda("conditional", false, "30");
   const Outcome r = run_innik({"eval", "--model", model, "--robot", kPanda, "--poses", "20",
                                "--samples-per-pose", "4", "--mmd-poses", "5",
                                "--reference-solutions", "50", "--json"});
@@ -70,9 +72,13 @@ TEST(SpatialModelCli, ConditionalOnTheFullPoseTrainsEvaluatesAndRefines) {
   EXPECT_NEAR(j.at("unrefined_rotation_deg").at("p95").get<double>(),
               want.rotation.p95 * 180 / M_PI, 1e-9);
   EXPECT_EQ(j.at("unrefined_within_limits").get<double>(), want.within_limits);
-  // Refinement from these rough seeds (measured: 0.3 after seconds of
-  // training) converges for some within the limits.
-  EXPECT_GT(j.at("refined_success").get<double>(), 0.0);
+  // Three seconds of training move the seeds toward the targets and into
+  // the limits (measured on these 20 poses × 4: 538 mm, 58 % within the
+  // limits, refined success 0.8; the same network untrained, --lr 1e-12:
+  // 718 mm, 18 %, 0.51).
+  EXPECT_LT(j.at("unrefined_position_mm").at("mean").get<double>(), 640.0);
+  EXPECT_GT(want.within_limits, 0.4);
+  EXPECT_GT(j.at("refined_success").get<double>(), 0.65);
   // Posterior MMD against restart references on the first 5 poses: a
   // second restart sample is the floor (noisy at k = 4: measured -0.14);
   // seconds-trained seeds lie far above it (0.18).
@@ -129,6 +135,12 @@ TEST(SpatialModelCli, ExPostOnTheFullPoseIsPaddedToFeaturesAndOneLatent) {
   std::remove(model.c_str());
 }
 
+// The ex-post network starts fitting the forward map θ → position within
+// seconds (test RMSE of g_x(θ) against the pose: 1.32 m after these 2
+// epochs, 3.28 m untrained, where g_x(θ) is three of the joint angles); its
+// inverse lags behind, so eval's seed errors do not move yet (798 mm
+// trained, 711 mm untrained, over 200 poses). eval reports the library's
+// seed errors for that model.
 TEST(SpatialModelCli, ExPostTrainsOnThePosition) {
   expect_rejected({"train", "--robot", kPanda, "--dof", "5", "--out", temp_path("x")}, "--dof");
   expect_rejected({"train", "--position-only", "--out", temp_path("x")}, "--robot");
@@ -138,7 +150,22 @@ TEST(SpatialModelCli, ExPostTrainsOnThePosition) {
   ASSERT_EQ(r.status, 0) << r.output;
   const nlohmann::json j = last_json(r.output);
   EXPECT_TRUE(j.at("unrefined_rotation_deg").is_null());
-  EXPECT_GT(j.at("unrefined_position_mm").at("mean").get<double>(), 0.0);
+  UrdfOptions position;
+  position.task = PoseTask::kPosition;
+  const std::shared_ptr<const Robot> robot = load_urdf(kPanda, position);
+  const auto loaded = std::make_shared<const IkModel>(load_model(model, robot));
+  ASSERT_EQ(loaded->network_width(), 7);  // position features need no padding
+  const DataSplits data =
+      generate_dataset(*robot, loaded->prior(), loaded->provenance().dataset->options());
+  const RowMatrixXd x = forward_inn(loaded->inn(), data.test.theta).leftCols(3);
+  const double forward_rmse =
+      std::sqrt((x - data.test.pose).rowwise().squaredNorm().mean());
+  EXPECT_LT(forward_rmse, 2.0);
+  const SpatialErrorStats want =
+      spatial_seed_errors(IkSolver(loaded), data.test.pose.topRows(10), 2);
+  EXPECT_NEAR(j.at("unrefined_position_mm").at("mean").get<double>(), 1e3 * want.position.mean,
+              1e-9);
+  EXPECT_GT(want.position.mean, 0.0);
   // The same model with the full-pose task is another robot.
   expect_rejected({"eval", "--model", model, "--robot", kPanda}, "another URDF");
   std::remove(model.c_str());

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <string>
 
 #include "innik/robot/urdf.hpp"
@@ -14,7 +15,8 @@ namespace {
 
 // bench_ik_row on a handful of targets: the row's fields are consistent.
 TEST(BenchIk, RowIsConsistent) {
-  const auto arm = load_urdf(std::string(INNIK_SOURCE_DIR) + "/robots/panda.urdf");
+  const std::shared_ptr<const SpatialChain> arm =
+      load_urdf(std::string(INNIK_SOURCE_DIR) + "/robots/panda.urdf");
   BenchIkOptions o;
   o.targets = 30;
   const auto targets = bench_ik_targets(*arm, o.targets, 1);

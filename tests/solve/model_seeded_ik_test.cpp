@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <vector>
+
 #include "expect_invalid.hpp"
 #include "innik/data/dataset.hpp"
 #include "innik/robot/urdf.hpp"
@@ -63,23 +65,50 @@ TEST(ModelSeededIk, PreferredStartsAreTheModelsUnrefinedSeeds) {
   for (int i = 0; i < 12; ++i) EXPECT_EQ(starts[i], want.solutions[i].seed) << i;
 }
 
-// The restart loop reaches k distinct exact solutions within the limits
-// from the model's starts, and the first come from those starts.
-TEST(ModelSeededIk, RestartLoopFindsDistinctExactSolutions) {
+// The restart loop reaches k distinct exact solutions within the limits,
+// and they are the bounded LM's refinements of the model's own seeds
+// (IkSolver unrefined, 4·k of them), taken in order, the distinct converged
+// ones: no random start was needed (measured: 3 of the first 12 seeds).
+TEST(ModelSeededIk, RestartLoopRefinesTheModelsSeeds) {
   const auto robot = panda();
-  const auto local = make_model_seeded_ik(rough_model(robot), 1e-7);
+  const auto model = rough_model(robot);
+  const double tol = 1e-7;
+  const auto local = make_model_seeded_ik(model, tol);
   RestartOptions r;
   r.k = 3;
   r.time_cap = 2.0;  // generous: the test checks results, not speed
-  r.tolerance = 1e-7;
+  r.tolerance = tol;
   const Eigen::VectorXd target = target_of(*robot);
   const Solutions s = solve_with_restarts(*local, target, r);
   ASSERT_EQ(s.solutions.size(), 3u);
   for (const Solution& x : s.solutions) {
     EXPECT_TRUE(x.converged);
-    EXPECT_LE(x.error, 1e-7);
+    EXPECT_LE(x.error, tol);
     EXPECT_TRUE(within_robot_limits(*robot, x.joints.data()));
     EXPECT_NEAR((robot->forward(x.joints) - target).head(3).norm(), 0.0, 1e-6);
+  }
+  SolveOptions unrefined;
+  unrefined.refine_seeds = false;
+  const Solutions seeds = IkSolver(model, unrefined).solve(target, 12);
+  const auto lm = make_bounded_lm_ik(robot, tol, 25);
+  std::vector<Solution> want;
+  for (const Solution& seed : seeds.solutions) {
+    Eigen::VectorXd theta(7);
+    const LocalRun run = lm->run(target.data(), seed.seed.data(), theta.data());
+    if (run.error > tol || !within_robot_limits(*robot, theta.data())) continue;
+    bool distinct = true;
+    for (const Solution& w : want) distinct &= (w.joints - theta).cwiseAbs().maxCoeff() > r.distinct;
+    if (!distinct) continue;
+    Solution w;
+    w.seed = seed.seed;
+    w.joints = theta;
+    want.push_back(w);
+    if (want.size() == 3u) break;
+  }
+  ASSERT_EQ(want.size(), 3u) << "the model's seeds alone gave fewer than k solutions";
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(s.solutions[i].seed, want[i].seed) << i;
+    EXPECT_EQ(s.solutions[i].joints, want[i].joints) << i;
   }
 }
 

@@ -1,6 +1,7 @@
 // The solvers on the shipped spatial arms: bounded refinement on the 6-D
 // pose error within the joint limits, and every model-free solver's
 // solutions checked against forward kinematics.
+#include <atomic>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -119,32 +120,52 @@ INSTANTIATE_TEST_SUITE_P(Solvers, ModelFreeTest,
                          });
 
 // LocalIk promises thread-safe runs: four threads sharing one instance of
-// each local method (KDL's keep state inside) give the serial results.
+// each local method (KDL's keep state inside), started together and
+// repeating their runs so that they overlap, give the serial results bit
+// for bit. The starts lie 0.1 rad off each target's configuration, so that
+// kdl-nr-jl converges long before its time cap (1 s) and its runs, too,
+// depend on nothing but their inputs.
 TEST_P(ModelFreeTest, ConcurrentRunsOnOneInstanceGiveTheSerialResults) {
   const auto arm = robot("panda");
-  const auto local = make_model_free_ik(GetParam(), arm, 1e-6, 5e-3);
+  const auto local = make_model_free_ik(GetParam(), arm, 1e-6, 1.0);
   Rng rng(8);
-  const int count = 16;
+  const int count = 16, threads = 4, rounds = 25;
   std::vector<Eigen::VectorXd> targets, starts;
   for (int i = 0; i < count; ++i) {
-    targets.push_back(arm->forward(uniform_within(*arm, rng)));
-    starts.push_back(uniform_within(*arm, rng));
+    const Eigen::VectorXd truth = uniform_within(*arm, rng);
+    targets.push_back(arm->forward(truth));
+    Eigen::VectorXd start = truth;
+    for (int j = 0; j < arm->dof(); ++j) start[j] += 0.1 * rng.normal();
+    starts.push_back(start);
   }
-  std::vector<Eigen::VectorXd> serial(count, Eigen::VectorXd(7)), parallel = serial;
+  std::vector<Eigen::VectorXd> serial(count, Eigen::VectorXd(7));
+  int converged = 0;
   for (int i = 0; i < count; ++i) {
-    local->run(targets[i].data(), starts[i].data(), serial[i].data());
+    const LocalRun run = local->run(targets[i].data(), starts[i].data(), serial[i].data());
+    converged += run.termination == RefineTermination::kReachedTolerance;
   }
-  std::vector<std::thread> threads;
-  for (int t = 0; t < 4; ++t) {
-    threads.emplace_back([&, t] {
-      for (int i = t; i < count; i += 4) {
-        local->run(targets[i].data(), starts[i].data(), parallel[i].data());
+  if (GetParam() == "kdl-nr-jl") {
+    ASSERT_EQ(converged, count) << "a run hit its time cap";
+  }
+  std::vector<int> mismatches(threads, 0);
+  std::atomic<int> ready{0};
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) {
+    pool.emplace_back([&, t] {
+      ++ready;
+      while (ready.load() < threads) {
+      }
+      Eigen::VectorXd theta(7);
+      for (int round = 0; round < rounds; ++round) {
+        for (int i = t; i < count; i += threads) {
+          local->run(targets[i].data(), starts[i].data(), theta.data());
+          mismatches[t] += theta != serial[i];
+        }
       }
     });
   }
-  for (auto& th : threads) th.join();
-  if (GetParam() == "kdl-nr-jl") return;  // its own time cap makes runs differ
-  for (int i = 0; i < count; ++i) EXPECT_EQ(serial[i], parallel[i]) << GetParam() << " " << i;
+  for (auto& th : pool) th.join();
+  for (int t = 0; t < threads; ++t) EXPECT_EQ(mismatches[t], 0) << GetParam() << " thread " << t;
 }
 
 TEST(SpatialSolvers, PositionOnlyTaskSolvesPositions) {
