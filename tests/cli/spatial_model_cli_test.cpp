@@ -137,7 +137,7 @@ TEST(SpatialModelCli, ExPostOnTheFullPoseIsPaddedToFeaturesAndOneLatent) {
 
 // The ex-post network starts fitting the forward map θ → position within
 // seconds (test RMSE of g_x(θ) against the pose: 1.32 m after these 2
-// epochs, 3.28 m untrained, where g_x(θ) is three of the joint angles); its
+// epochs, 3.34 m untrained, where g_x(θ) is three of the joint angles); its
 // inverse lags behind, so eval's seed errors do not move yet (798 mm
 // trained, 711 mm untrained, over 200 poses). eval reports the library's
 // seed errors for that model.
