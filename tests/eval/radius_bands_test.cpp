@@ -7,8 +7,7 @@
 #include <memory>
 
 #include "innik/model/model.hpp"
-#include "innik/train/conditional_train.hpp"
-#include "tiny_training_data.hpp"
+#include "tiny_conditional.hpp"
 
 namespace innik {
 namespace {
@@ -19,19 +18,11 @@ const DataSplits& data() { return innik::testing::tiny_data(); }
 // An untrained conditional network: its seeds miss, which the bands only
 // have to count and measure.
 std::shared_ptr<const IkModel> untrained_model() {
-  ConditionalInnConfig c;
-  c.dof = 4;
-  c.dim = 4;
-  c.cond_dim = 2;
-  c.blocks = 4;
-  c.hidden = 32;
-  c.seed = 3;
-  auto net = std::make_shared<ConditionalInn<float>>(c);
-  fit_condition_normalization(*net, robot(), data().train);
   ModelProvenance provenance;
   provenance.method = "conditional";
-  return std::make_shared<const IkModel>(std::make_shared<PlanarChain>(robot()),
-                                         JointPrior::paper(4), net, provenance);
+  return std::make_shared<const IkModel>(
+      std::make_shared<PlanarChain>(robot()), JointPrior::paper(4),
+      std::make_shared<ConditionalInn<float>>(innik::testing::tiny_conditional_net()), provenance);
 }
 
 TEST(RadiusBands, UniformTargetsStayInTheSupportAndBandsPartition) {

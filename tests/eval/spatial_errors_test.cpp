@@ -6,14 +6,13 @@
 
 #include "expect_invalid.hpp"
 #include "innik/robot/urdf.hpp"
+#include "shipped_robot.hpp"
 
 namespace innik {
 namespace {
 
 std::shared_ptr<const SpatialChain> panda(PoseTask task = PoseTask::kFull) {
-  UrdfOptions o;
-  o.task = task;
-  return load_urdf(std::string(INNIK_SOURCE_DIR) + "/robots/panda.urdf", o);
+  return innik::testing::shipped_robot("panda", task);
 }
 
 Eigen::VectorXd theta0() {

@@ -15,7 +15,7 @@
 #include "innik/robot/urdf.hpp"
 #include "innik/solve/solver.hpp"
 #include "innik/train/conditional_train.hpp"
-#include "tiny_training_data.hpp"
+#include "tiny_conditional.hpp"
 
 namespace innik {
 namespace {
@@ -182,27 +182,12 @@ TEST(ConditionalModel, LoaderRefusesANetworkThatOverflowsFloat) {
 
 // A conditional network of the paper's 4-joint arm after one epoch of
 // training (with softflow: the file must carry that flag too).
-ConditionalInn<float> trained_planar_net(bool softflow) {
-  ConditionalInnConfig c;
-  c.dof = 4;
-  c.dim = 4;
-  c.softflow = softflow;
-  c.cond_dim = 2 + (softflow ? 1 : 0);
-  c.blocks = 4;
-  c.hidden = 32;
-  c.seed = 3;
-  ConditionalInn<float> net(c);
-  const DataSplits& data = innik::testing::tiny_data();
-  fit_condition_normalization(net, innik::testing::tiny_robot(), data.train);
-  TrainOptions o;
-  o.epochs = 1;
-  o.batch = 200;
-  o.schedule.lr = 3e-3;
-  o.seed = 5;
-  o.validation_samples = 2000;
+ConditionalInn<float> trained_planar_net() {
+  ConditionalInn<float> net = innik::testing::tiny_conditional_net(true);
   ConditionalTrainOptions t;
-  if (softflow) t.softflow_max = 0.02;
-  train_conditional(net, innik::testing::tiny_robot(), data, o, t);
+  t.softflow_max = 0.02;
+  train_conditional(net, innik::testing::tiny_robot(), innik::testing::tiny_data(),
+                    innik::testing::tiny_conditional_options(1), t);
   return net;
 }
 
@@ -216,7 +201,7 @@ IkModel planar_model(const ConditionalInn<float>& net) {
 // The file carries the network exactly, and IkSolver seeds from it: equal
 // seeds before and after, refined to the tolerance.
 TEST(ConditionalModel, RoundTripAndSolverSeeds) {
-  const ConditionalInn<float> net = trained_planar_net(true);
+  const ConditionalInn<float> net = trained_planar_net();
   const auto before = std::make_shared<const IkModel>(planar_model(net));
   const auto after = std::make_shared<const IkModel>(decode_model(encode_model(*before), "mem"));
   ASSERT_TRUE(after->conditional() != nullptr);

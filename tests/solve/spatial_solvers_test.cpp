@@ -15,15 +15,14 @@
 #include "innik/robot/urdf.hpp"
 #include "innik/solve/model_free.hpp"
 #include "innik/solve/refine.hpp"
+#include "shipped_robot.hpp"
 
 namespace innik {
 namespace {
 
 std::shared_ptr<const SpatialChain> robot(const std::string& name,
                                           PoseTask task = PoseTask::kFull) {
-  UrdfOptions o;
-  o.task = task;
-  return load_urdf(std::string(INNIK_SOURCE_DIR) + "/robots/" + name + ".urdf", o);
+  return innik::testing::shipped_robot(name, task);
 }
 
 Eigen::VectorXd uniform_within(const Robot& r, Rng& rng) {

@@ -9,7 +9,7 @@
 #include "expect_invalid.hpp"
 #include "innik/nn/conditional_sampling.hpp"
 #include "innik/robot/ik_error.hpp"
-#include "tiny_training_data.hpp"
+#include "tiny_conditional.hpp"
 
 namespace innik {
 namespace {
@@ -17,29 +17,8 @@ namespace {
 const PlanarChain& robot() { return innik::testing::tiny_robot(); }
 const DataSplits& data() { return innik::testing::tiny_data(); }
 
-ConditionalInn<float> tiny_net(bool softflow = false) {
-  ConditionalInnConfig c;
-  c.dof = 4;
-  c.dim = 4;
-  c.softflow = softflow;
-  c.cond_dim = 2 + (softflow ? 1 : 0);
-  c.blocks = 4;
-  c.hidden = 32;
-  c.seed = 3;
-  ConditionalInn<float> net(c);
-  fit_condition_normalization(net, robot(), data().train);
-  return net;
-}
-
-TrainOptions tiny_options(int epochs) {
-  TrainOptions o;
-  o.epochs = epochs;
-  o.batch = 200;
-  o.schedule.lr = 3e-3;
-  o.seed = 5;
-  o.validation_samples = 2000;
-  return o;
-}
+using innik::testing::tiny_conditional_net;
+using innik::testing::tiny_conditional_options;
 
 std::string temp_path(const char* name) {
   return ::testing::TempDir() + "/" + name + std::to_string(::getpid());
@@ -49,12 +28,12 @@ std::string temp_path(const char* name) {
 // size; a second of maximum likelihood on 16000 poses brings them to 0.24
 // (measured with these seeds; 0.33 after the first epoch).
 TEST(ConditionalTrain, LikelihoodTrainingReachesTheTargets) {
-  ConditionalInn<float> net = tiny_net();
+  ConditionalInn<float> net = tiny_conditional_net();
   const RowMatrixXd val = data().validation.pose;
   const double untrained =
       ik_error_stats(robot(), sample_conditional_rows(net, robot(), val, 1.0, 1), val).rmse;
   EXPECT_GT(untrained, 1.0);
-  const TrainSummary s = train_conditional(net, robot(), data(), tiny_options(6), {});
+  const TrainSummary s = train_conditional(net, robot(), data(), tiny_conditional_options(6), {});
   ASSERT_EQ(s.termination, TrainTermination::kEpochsDone) << s.message;
   ASSERT_EQ(s.history.size(), 6u);
   EXPECT_LT(s.history.back().val_loss, s.initial_val_loss - 3.0);
@@ -66,11 +45,11 @@ TEST(ConditionalTrain, LikelihoodTrainingReachesTheTargets) {
 TEST(ConditionalTrain, SoftflowTrainsAndNeedsASoftflowNetwork) {
   ConditionalTrainOptions c;
   c.softflow_max = 0.02;
-  ConditionalInn<float> plain = tiny_net(false);
+  ConditionalInn<float> plain = tiny_conditional_net(false);
   innik::testing::expect_invalid(
-      [&] { train_conditional(plain, robot(), data(), tiny_options(1), c); }, "softflow_max");
-  ConditionalInn<float> net = tiny_net(true);
-  const TrainSummary s = train_conditional(net, robot(), data(), tiny_options(4), c);
+      [&] { train_conditional(plain, robot(), data(), tiny_conditional_options(1), c); }, "softflow_max");
+  ConditionalInn<float> net = tiny_conditional_net(true);
+  const TrainSummary s = train_conditional(net, robot(), data(), tiny_conditional_options(4), c);
   ASSERT_EQ(s.termination, TrainTermination::kEpochsDone) << s.message;
   EXPECT_LT(s.history.back().val_rmse, 0.3);  // 0.24 measured
 }
@@ -78,22 +57,22 @@ TEST(ConditionalTrain, SoftflowTrainsAndNeedsASoftflowNetwork) {
 // Stopped after epoch 1 and resumed from its checkpoint, a run ends on the
 // weights of an uninterrupted one, bit for bit.
 TEST(ConditionalTrain, ResumedRunEqualsUninterruptedRun) {
-  ConditionalInn<float> whole = tiny_net();
-  train_conditional(whole, robot(), data(), tiny_options(2), {});
+  ConditionalInn<float> whole = tiny_conditional_net();
+  train_conditional(whole, robot(), data(), tiny_conditional_options(2), {});
   const std::string ckpt = temp_path("cond_ckpt");
-  ConditionalInn<float> part = tiny_net();
-  TrainOptions o = tiny_options(2);
+  ConditionalInn<float> part = tiny_conditional_net();
+  TrainOptions o = tiny_conditional_options(2);
   o.checkpoint_path = ckpt;
   o.on_epoch = [](const EpochReport&) { return false; };
   const TrainSummary first = train_conditional(part, robot(), data(), o, {});
   ASSERT_EQ(first.termination, TrainTermination::kStopped);
-  ConditionalInn<float> resumed = tiny_net();
-  TrainOptions r = tiny_options(2);
+  ConditionalInn<float> resumed = tiny_conditional_net();
+  TrainOptions r = tiny_conditional_options(2);
   r.resume_from = ckpt;
   const TrainSummary second = train_conditional(resumed, robot(), data(), r, {});
   EXPECT_EQ(second.history.size(), 2u);
   EXPECT_EQ(resumed.params(), whole.params());
-  TrainOptions other = tiny_options(3);
+  TrainOptions other = tiny_conditional_options(3);
   other.resume_from = ckpt;
   innik::testing::expect_invalid([&] { train_conditional(resumed, robot(), data(), other, {}); },
                                  "resume");
