@@ -24,6 +24,7 @@ add_library(innik
   src/model/model_decode.cpp
   src/model/model_encode.cpp
   src/model/model_format.cpp
+  src/model/stored_robot.cpp
   src/nn/gemm.cpp
   src/model/conditional_model.cpp
   src/nn/conditional_inn.cpp

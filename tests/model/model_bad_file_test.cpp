@@ -15,8 +15,11 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "core/safetensors.hpp"
 #include "innik/core/file_error.hpp"
+#include "model/stored_robot.hpp"
 
 namespace innik {
 namespace {
@@ -27,6 +30,8 @@ using innik::testing::expect_refused_after;
 using innik::testing::kInf;
 using innik::testing::kPath;
 using innik::testing::make_model;
+using innik::testing::panda_model;
+using innik::testing::panda_position_chain;
 using innik::testing::temp_path;
 using innik::testing::with_inn;
 
@@ -272,6 +277,50 @@ TEST(ModelFile, RefusesBadMixtures) {
                        {"joint_covariances", "component 1"});
   expect_refused_after(conditional, [](TensorFile& f) { f.tensors.erase("density.joint_means"); },
                        {"density.joint_means", "missing"});
+}
+
+TEST(ModelFile, RefusesABadStoredUrdf) {
+  const std::shared_ptr<const SpatialChain> chain = panda_position_chain();
+  const IkModel model = panda_model(chain);
+  const std::string xml = chain->urdf()->xml;
+  auto set = [](const char* key, std::string value) {
+    return [=](TensorFile& f) { f.metadata[key] = value; };
+  };
+  auto options = [&](nlohmann::json edit) {
+    nlohmann::json o = nlohmann::json::parse(
+        detail::decode_safetensors(encode_model(model), kPath).metadata.at("urdf_options"));
+    o.merge_patch(edit);
+    return set("urdf_options", o.dump());
+  };
+  expect_refused_after(model, [](TensorFile& f) { f.metadata.erase("urdf_options"); },
+                       {"\"urdf_options\" is missing"});
+  expect_refused_after(model, [](TensorFile& f) { f.metadata.erase("urdf"); },
+                       {"\"urdf\" is missing"});
+  // One byte changed where the XML stays valid: another hash, so another id.
+  std::string changed = xml;
+  changed[changed.find("0.333")] = '9';
+  expect_refused_after(model, set("urdf", changed), {"\"urdf\"", "corrupted", chain->id()});
+  expect_refused_after(model, set("urdf", xml.substr(0, xml.size() / 2)),
+                       {"\"urdf\"", "does not rebuild", "not a valid URDF"});
+  expect_refused_after(model, set("urdf", xml + std::string(detail::kMaxStoredUrdfBytes, ' ')),
+                       {"\"urdf\"", "bytes, more than"});
+  expect_refused_after(model, set("urdf_options", "{\"base\": "), {"urdf_options", "JSON"});
+  expect_refused_after(model, set("urdf_options", "[1, 2]"), {"urdf_options", "object"});
+  expect_refused_after(model, options({{"task", "sideways"}}), {"urdf_options", "sideways"});
+  expect_refused_after(model, options({{"tip", 7}}), {"urdf_options", "\"tip\""});
+  expect_refused_after(model, options({{"weights", {{"rotation", "x"}}}}),
+                       {"urdf_options", "rotation", "not a number"});
+  expect_refused_after(model, options({{"weights", {{"position", -1.0}}}}),
+                       {"\"urdf\"", "does not rebuild", "weights"});
+  expect_refused_after(model, options({{"tip", "panda_hand"}}), {"panda_hand", "no such link"});
+  expect_refused_after(model, options({{"tip", "panda_link7"}}),
+                       {"\"urdf\"", "panda_link7", "corrupted"});
+  expect_refused_after(model, options({{"task", "full"}}), {"\"urdf\"", ":full", "corrupted"});
+  // Refused with the robot given too: the file is corrupted either way.
+  TensorFile file = detail::decode_safetensors(encode_model(model), kPath);
+  file.metadata["urdf"] = changed;
+  const std::string bytes = detail::encode_safetensors(file);
+  expect_file_error([&] { decode_model(bytes, kPath, chain); }, {"corrupted"});
 }
 
 // ------------------------------------------------------ robustness sweeps

@@ -25,6 +25,7 @@
 #include "innik/core/version.hpp"
 #include "innik/density/gaussian_mixture.hpp"
 #include "innik/robot/urdf.hpp"
+#include "innik/solve/solver.hpp"
 
 namespace innik {
 namespace {
@@ -37,6 +38,8 @@ using innik::testing::expect_same_model;
 using innik::testing::kInf;
 using innik::testing::kPath;
 using innik::testing::make_model;
+using innik::testing::panda_model;
+using innik::testing::panda_position_chain;
 using innik::testing::round_trip;
 using innik::testing::same_bits;
 using innik::testing::temp_path;
@@ -185,35 +188,120 @@ TEST(ModelFile, LayoutAndMetadata) {
   EXPECT_NE(cov[1], 0.0) << "the test covariance should be non-diagonal";
 }
 
-TEST(ModelFile, UrdfModelNeedsItsOwnUrdf) {
-  // Position-only Panda: 7 joints, 3-D poses, 4 latent dimensions.
-  UrdfOptions options;
-  options.task = PoseTask::kPosition;
-  const std::string panda = std::string(INNIK_SOURCE_DIR) + "/robots/panda.urdf";
-  const std::shared_ptr<const Robot> chain = load_urdf(panda, options);
-  const IkModel base = make_model(7, DensityKind::kGaussian);
-  const IkModel model(chain, JointPrior::uniform(chain->lower_limits(), chain->upper_limits()),
-                      base.inn(), std::make_shared<StandardNormal>(4), base.provenance());
-  const std::string bytes = encode_model(model);
+// The seeds of 8 solutions for one target, unrefined (the INN's own output).
+Eigen::MatrixXd seeds_of(const IkModel& model) {
+  SolveOptions o;
+  o.refine_seeds = false;
+  o.seed = 3;
+  const IkSolver solver(std::make_shared<const IkModel>(model), o);
+  const Solutions s = solver.solve(Eigen::Vector3d(0.4, 0.2, 0.5), 8);
+  Eigen::MatrixXd seeds(s.size(), model.dof());
+  for (int i = 0; i < s.size(); ++i) seeds.row(i) = s.solutions[i].seed.transpose();
+  return seeds;
+}
 
-  const IkModel loaded = decode_model(bytes, kPath, chain);
+TEST(ModelFile, AUrdfModelCarriesItsRobot) {
+  const std::shared_ptr<const SpatialChain> chain = panda_position_chain();
+  const std::string bytes = encode_model(panda_model(chain));
+  const IkModel alone = decode_model(bytes, kPath);
+  const IkModel with_robot = decode_model(bytes, kPath, chain);
+  EXPECT_EQ(alone.robot().id(), chain->id());
+  const auto& rebuilt = dynamic_cast<const SpatialChain&>(alone.robot());
+  ASSERT_NE(rebuilt.urdf(), nullptr);
+  EXPECT_EQ(rebuilt.urdf()->xml, chain->urdf()->xml);
+  EXPECT_EQ(rebuilt.lower_limits(), chain->lower_limits());
+  const Eigen::VectorXd theta = Eigen::VectorXd::LinSpaced(7, -0.6, 0.9);
+  EXPECT_EQ(rebuilt.forward(theta), chain->forward(theta));
+  // The same seeds as with the robot given, and seeds that differ.
+  const Eigen::MatrixXd seeds = seeds_of(alone);
+  EXPECT_EQ(seeds, seeds_of(with_robot));
+  EXPECT_GT((seeds.row(0) - seeds.row(1)).norm(), 1e-3);
+  // Written again, the rebuilt model gives the same file.
+  EXPECT_EQ(encode_model(alone), bytes);
+}
+
+TEST(ModelFile, TheStoredOptionsRebuildTheSameChain) {
+  UrdfOptions options;
+  options.tip = "panda_link7";  // the base stays the URDF's root
+  options.weights = {2.5, 0.25};
+  const std::shared_ptr<const SpatialChain> chain = panda_position_chain(options);
+  const IkModel loaded = decode_model(encode_model(panda_model(chain)), kPath);
+  const auto& rebuilt = dynamic_cast<const SpatialChain&>(loaded.robot());
+  EXPECT_EQ(rebuilt.id(), "urdf[" + urdf_content_hash(chain->urdf()->xml) +
+                              ",panda_link0,panda_link7]:position");
+  EXPECT_EQ(rebuilt.task(), PoseTask::kPosition);
+  EXPECT_EQ(rebuilt.weights().position, 2.5);
+  EXPECT_EQ(rebuilt.weights().rotation, 0.25);
+  EXPECT_EQ(rebuilt.urdf()->options.base, "panda_link0");
+  EXPECT_EQ(rebuilt.urdf()->options.tip, "panda_link7");
+  EXPECT_EQ(rebuilt.tip_transform().matrix(), chain->tip_transform().matrix());
+}
+
+TEST(ModelFile, AUrdfModelRefusesAnotherRobot) {
+  const std::string bytes = encode_model(panda_model(panda_position_chain()));
+  UrdfOptions shorter;
+  shorter.tip = "panda_link7";
+  UrdfOptions position;
+  position.task = PoseTask::kPosition;
+  for (const std::shared_ptr<const Robot>& other :
+       {std::shared_ptr<const Robot>(load_urdf(std::string(INNIK_SOURCE_DIR) + "/robots/iiwa7.urdf", position)),
+        std::shared_ptr<const Robot>(load_urdf(innik::testing::kPandaUrdf)),  // the full pose
+        std::shared_ptr<const Robot>(panda_position_chain(shorter))}) {
+    SCOPED_TRACE(other->id());
+    EXPECT_THAT([&] { decode_model(bytes, kPath, other); },
+                ::testing::ThrowsMessage<FileError>(HasSubstr("not for the given robot")));
+  }
+}
+
+TEST(ModelFile, AFileWithoutItsUrdfNeedsItsRobot) {
+  // As written before files carried their robot: the same file less the
+  // two keys.
+  const std::shared_ptr<const SpatialChain> chain = panda_position_chain();
+  const IkModel model = panda_model(chain);
+  TensorFile file = detail::decode_safetensors(encode_model(model), kPath);
+  EXPECT_EQ(file.metadata.erase("urdf"), 1u);
+  EXPECT_EQ(file.metadata.erase("urdf_options"), 1u);
+  const std::string old = detail::encode_safetensors(file);
+  const IkModel loaded = decode_model(old, kPath, chain);
   EXPECT_EQ(loaded.robot().id(), chain->id());
-  EXPECT_EQ(loaded.prior().kind(), PriorKind::kUniform);
-  EXPECT_EQ(loaded.prior().lower(), model.prior().lower());
-  EXPECT_EQ(loaded.prior().mean(), model.prior().mean());
-  // Without the URDF the id cannot be rebuilt; with another URDF, another
-  // task or another tip it is refused.
-  EXPECT_THAT([&] { decode_model(bytes, kPath); },
-              ::testing::ThrowsMessage<FileError>(::testing::HasSubstr("needs its URDF file")));
-  const std::shared_ptr<const Robot> iiwa =
-      load_urdf(std::string(INNIK_SOURCE_DIR) + "/robots/iiwa7.urdf", options);
-  const std::shared_ptr<const Robot> full = load_urdf(panda);
-  options.tip = "panda_link7";
-  const std::shared_ptr<const Robot> shorter = load_urdf(panda, options);
-  for (const auto& other : {iiwa, full, shorter}) {
-    EXPECT_THAT(
-        [&] { decode_model(bytes, kPath, other); },
-        ::testing::ThrowsMessage<FileError>(::testing::HasSubstr("not for the given robot")));
+  EXPECT_EQ(seeds_of(loaded), seeds_of(model));
+  expect_file_error([&] { decode_model(old, kPath); },
+                    {"does not hold its URDF", "--robot", chain->id()});
+}
+
+TEST(ModelFile, ChainsWithoutAStorableUrdfAreWrittenWithout) {
+  // A chain built in code has no URDF; a URDF that is not UTF-8 cannot go
+  // in the JSON header. Both files load with their robot only.
+  const std::shared_ptr<const SpatialChain> panda = panda_position_chain();
+  auto in_code = std::make_shared<const SpatialChain>(panda->joints(), panda->tip_transform(),
+                                                      PoseTask::kPosition, PoseWeights{},
+                                                      panda->source());
+  std::string latin1 = panda->urdf()->xml;
+  latin1.insert(latin1.find("<robot"), "<!-- caf\xe9 -->\n");
+  UrdfOptions position;
+  position.task = PoseTask::kPosition;
+  const std::shared_ptr<const SpatialChain> not_utf8 = parse_urdf(latin1, "latin1.urdf", position);
+  ASSERT_NE(not_utf8->urdf(), nullptr);
+  for (const std::shared_ptr<const SpatialChain>& chain : {in_code, not_utf8}) {
+    SCOPED_TRACE(chain->id());
+    const std::string bytes = encode_model(panda_model(chain));
+    const TensorFile file = detail::decode_safetensors(bytes, kPath);
+    EXPECT_EQ(file.metadata.count("urdf"), 0u);
+    EXPECT_EQ(file.metadata.count("urdf_options"), 0u);
+    EXPECT_EQ(decode_model(bytes, kPath, chain).robot().id(), chain->id());
+    expect_file_error([&] { decode_model(bytes, kPath); }, {"does not hold its URDF"});
+  }
+}
+
+TEST(ModelFile, TheCommittedSpatialModelsCarryTheirRobot) {
+  for (const char* name : {"panda-conditional", "panda-expost", "panda-position-conditional",
+                           "panda-position-expost"}) {
+    SCOPED_TRACE(name);
+    const IkModel model =
+        load_model(std::string(INNIK_SOURCE_DIR) + "/models/" + name + ".innik");
+    UrdfOptions options;
+    if (std::string(name).find("position") != std::string::npos) options.task = PoseTask::kPosition;
+    EXPECT_EQ(model.robot().id(), load_urdf(innik::testing::kPandaUrdf, options)->id());
   }
 }
 

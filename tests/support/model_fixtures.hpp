@@ -19,6 +19,7 @@
 #include "innik/core/file_error.hpp"
 #include "innik/density/gaussian_mixture.hpp"
 #include "innik/model/model.hpp"
+#include "innik/robot/urdf.hpp"
 
 namespace innik::testing {
 
@@ -90,6 +91,23 @@ inline IkModel make_model(int dof, DensityKind kind, bool limits = false, std::u
   provenance.recipe_json = R"({"epochs": 3, "lr": 0.001})";
   provenance.summary_json = R"({"history": [{"epoch": 1, "loss": 0.5}]})";
   return IkModel(robot, prior, inn, density, provenance);
+}
+
+inline const std::string kPandaUrdf = std::string(INNIK_SOURCE_DIR) + "/robots/panda.urdf";
+
+// Panda's chain for its position (7 joints, 3-D poses: an ex-post model has
+// 4 latents), loaded from its URDF unless `options` says otherwise.
+inline std::shared_ptr<const SpatialChain> panda_position_chain(UrdfOptions options = {}) {
+  options.task = PoseTask::kPosition;
+  return load_urdf(kPandaUrdf, options);
+}
+
+// An ex-post model of `chain` (7 joints, position task): make_model's
+// network, a uniform prior within the limits, N(0, I) latents.
+inline IkModel panda_model(const std::shared_ptr<const Robot>& chain) {
+  const IkModel base = make_model(7, DensityKind::kGaussian);
+  return IkModel(chain, JointPrior::uniform(chain->lower_limits(), chain->upper_limits()),
+                 base.inn(), std::make_shared<StandardNormal>(4), base.provenance());
 }
 
 // The same model with another network (same dof) and, optionally, method.

@@ -23,6 +23,7 @@
 #include "model/conditional_model.hpp"
 #include "model/float_range.hpp"
 #include "model/model_format.hpp"
+#include "model/stored_robot.hpp"
 #include "nn/inn_config_json.hpp"
 
 namespace innik {
@@ -115,17 +116,26 @@ class Decoder {
   // N(0, I), which the format then required: checked, then dropped.
   bool has_expost() const { return file_.metadata.count("inn") > 0; }
 
-  // given: the robot the caller loaded (a URDF chain, whose id holds only
-  // the file's hash); it must be the one the model names.
+  // The robot the file names: the given one (it must be the one the model
+  // names), else the URDF chain the file stores, else the planar arm its id
+  // spells out. A stored URDF is checked even when a robot is given.
   std::shared_ptr<const Robot> robot(std::shared_ptr<const Robot> given) const {
+    const std::string& id = meta("robot");
+    std::shared_ptr<const Robot> stored = detail::read_stored_robot(file_.metadata, id, path_);
     std::shared_ptr<const Robot> robot = std::move(given);
-    if (robot && robot->id() != meta("robot")) {
-      throw fail("metadata \"robot\": the model is for " + quote(meta("robot")) +
+    if (robot && robot->id() != id) {
+      throw fail("metadata \"robot\": the model is for " + quote(id) +
                  ", not for the given robot " + quote(robot->id()) +
                  " (another URDF file, chain or task)");
     }
+    if (!robot) robot = std::move(stored);
+    if (!robot && id.rfind("urdf[", 0) == 0) {
+      throw fail("metadata \"robot\" is the URDF chain " + quote(id) +
+                 " and the file does not hold its URDF (written before model files carried "
+                 "their robot): pass the URDF (--robot FILE; load_model(path, robot))");
+    }
     try {
-      if (!robot) robot = robot_from_id(meta("robot"));
+      if (!robot) robot = robot_from_id(id);
     } catch (const std::invalid_argument& e) {
       throw fail(std::string("metadata \"robot\": ") + e.what());
     }
@@ -459,6 +469,12 @@ IkModel decode_model(std::string_view bytes, const std::string& path_for_errors,
 
 IkModel load_model(const std::string& path, std::shared_ptr<const Robot> robot) {
   return decode_model(detail::read_whole_file(path), path, std::move(robot));
+}
+
+std::string model_robot_id(const std::string& path) {
+  const TensorFile file = detail::load_safetensors(path);
+  Decoder(file, path).check_format();
+  return file.metadata.at("robot");
 }
 
 }  // namespace innik

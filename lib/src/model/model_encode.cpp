@@ -16,6 +16,7 @@
 #include "innik/nn/conditional_sampling.hpp"
 #include "model/conditional_model.hpp"
 #include "model/model_format.hpp"
+#include "model/stored_robot.hpp"
 #include "nn/inn_config_json.hpp"
 
 namespace innik {
@@ -150,6 +151,7 @@ std::string encode_model(const IkModel& model) {
   add_vector(&file, "prior.upper", model.prior().upper());
   meta["format"] = kModelFormatName;
   meta["robot"] = model.robot().id();
+  detail::add_stored_robot(model.robot(), &meta);  // a URDF chain's text and options
   meta["dof"] = std::to_string(model.robot().dof());
   meta["pose_dim"] = std::to_string(model.robot().pose_dim());
   if (model.prior().kind() == PriorKind::kUniform) meta["prior"] = "uniform";

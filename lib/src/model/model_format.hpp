@@ -40,6 +40,8 @@
 //     format          "innik-model"
 //     format_version  "1" (decimal; files of a later version are refused)
 //     robot           Robot::id(), e.g. "planar[0.5,0.5,0.5,1]"
+//     urdf, urdf_options  optional: a URDF chain's text and options, from
+//                     which loading rebuilds it (model/stored_robot.hpp)
 //     dof, pose_dim   decimal integers, must agree with the robot
 //     inn             JSON {"dim", "blocks", "hidden", "hidden_layers",
 //                     "clamp", "seed"} (InnConfig)

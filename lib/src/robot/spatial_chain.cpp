@@ -61,12 +61,14 @@ Eigen::Matrix3d so3_right_jacobian_inverse(const Eigen::Vector3d& phi) {
 }
 
 SpatialChain::SpatialChain(std::vector<SpatialJoint> joints, const Eigen::Isometry3d& tip,
-                           PoseTask task, PoseWeights weights, std::string source)
+                           PoseTask task, PoseWeights weights, std::string source,
+                           std::shared_ptr<const UrdfSource> urdf)
     : joints_(std::move(joints)),
       tip_(tip),
       task_(task),
       weights_(weights),
-      source_(std::move(source)) {
+      source_(std::move(source)),
+      urdf_(std::move(urdf)) {
   if (joints_.empty() || static_cast<int>(joints_.size()) > kMaxDof) {
     throw std::invalid_argument("joints: a spatial chain needs 1.." + std::to_string(kMaxDof) +
                                 " movable joints, got " + std::to_string(joints_.size()));

@@ -192,9 +192,14 @@ std::unique_ptr<SpatialChain> parse_urdf(std::string_view xml, const std::string
     throw fail("the chain from link '" + base + "' to link '" + tip + "' has no movable joint");
   }
   const std::string source = "urdf[" + urdf_content_hash(xml) + "," + base + "," + tip + "]";
+  auto urdf = std::make_shared<UrdfSource>();
+  urdf->xml = std::string(xml);
+  urdf->options = options;
+  urdf->options.base = base;
+  urdf->options.tip = tip;
   try {
     return std::make_unique<SpatialChain>(std::move(joints), pending, options.task, options.weights,
-                                          source);
+                                          source, std::move(urdf));
   } catch (const std::invalid_argument& e) {
     throw fail(e.what());
   }

@@ -131,10 +131,17 @@ void save_model(const std::string& path, const IkModel& model);
 // shapes consistent, dtypes known, values finite, metadata complete and of a
 // known format version, robot, prior, INN and density consistent. Throws
 // FileError naming the file and what is wrong; never crashes on bad input.
-// robot: the robot to use instead of rebuilding it from the file's id (a
-// URDF chain cannot be rebuilt: its id holds the URDF's hash); its id()
-// must equal the file's, so a model is refused with another URDF.
+// The robot is rebuilt from the file: a planar arm from its id, a URDF
+// chain from the URDF text and options the file stores (save_model writes
+// them for a chain parsed from a URDF). robot: the robot to use instead; its
+// id() must equal the file's, so a model is refused with another URDF.
+// Files written before the text was stored load only with their robot.
 IkModel load_model(const std::string& path, std::shared_ptr<const Robot> robot = nullptr);
+
+// The id of the robot a model file is for (Robot::id()), after the checks
+// of its format; FileError naming the file otherwise. Lets a caller check a
+// robot of its own before loading (the CLI's --robot).
+std::string model_robot_id(const std::string& path);
 
 // The same from bytes in memory (fuzzing, tests); path_for_errors names the
 // source in messages.

@@ -16,6 +16,7 @@
 // 6×n [linear; angular] Jacobian (base frame, reference point at the tip).
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,8 @@ struct PoseWeights {
   double position = 1.0;
   double rotation = 1.0;
 };
+
+struct UrdfSource;  // robot/urdf.hpp: the text and options a chain was parsed from
 
 struct SpatialJoint {
   enum class Type { kRevolute, kPrismatic };
@@ -59,9 +62,11 @@ class SpatialChain final : public Robot {
   // std::invalid_argument naming the joint when an axis is zero or not
   // finite (others are normalised), an origin is not finite or not rigid,
   // limits are NaN or lower > upper, and when the weights are not finite
-  // and > 0.
+  // and > 0. urdf: what parse_urdf built the chain from (null for a chain
+  // built in code), kept so that a model file can carry its robot.
   SpatialChain(std::vector<SpatialJoint> joints, const Eigen::Isometry3d& tip, PoseTask task,
-               PoseWeights weights, std::string source);
+               PoseWeights weights, std::string source,
+               std::shared_ptr<const UrdfSource> urdf = nullptr);
 
   int dof() const override { return static_cast<int>(joints_.size()); }
   int pose_dim() const override { return task_ == PoseTask::kFull ? 7 : 3; }
@@ -98,6 +103,8 @@ class SpatialChain final : public Robot {
   PoseTask task() const { return task_; }
   const PoseWeights& weights() const { return weights_; }
   const std::string& source() const { return source_; }
+  // The URDF text and options that rebuild this chain (parse_urdf), or null.
+  const UrdfSource* urdf() const { return urdf_.get(); }
 
  private:
   std::vector<SpatialJoint> joints_;
@@ -105,6 +112,7 @@ class SpatialChain final : public Robot {
   PoseTask task_;
   PoseWeights weights_;
   std::string source_;
+  std::shared_ptr<const UrdfSource> urdf_;
 };
 
 // The rotation vector φ = log(R) (|φ| <= π) and the inverse right Jacobian

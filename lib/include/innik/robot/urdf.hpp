@@ -26,7 +26,15 @@ struct UrdfOptions {
   PoseWeights weights;
 };
 
-// Reads and parses the file. The chain's id() is
+// What a chain was parsed from (SpatialChain::urdf()): parse_urdf(xml, ...,
+// options) rebuilds the same chain, with the same id(). A model file stores
+// it, so that the model loads without its URDF file.
+struct UrdfSource {
+  std::string xml;      // the file's bytes, exactly (the id hashes them)
+  UrdfOptions options;  // base and tip resolved: never empty
+};
+
+// Reads and parses the file; the chain keeps its UrdfSource. The chain's id() is
 // "urdf[<hash>,<base>,<tip>]:<task>", hash = FNV-1a 64 of the file's bytes
 // (16 hex digits), so a model trained on one URDF refuses another. Every
 // problem (missing or unreadable file, malformed XML, unknown link, an
