@@ -19,6 +19,7 @@ add_executable(innik_cli
   plot_training.cpp
   svg.cpp
   cmd_refit.cpp
+  cmd_embed_robot.cpp
   cmd_ablate.cpp
   density_option.cpp
   cmd_bench_ik.cpp

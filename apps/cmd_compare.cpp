@@ -137,8 +137,7 @@ void print_text(const CompareArgs& a, const IkModel& model, Eigen::Index poses,
       "pairwise wrapped joint distance (rad), nn_div: to the nearest other solution\n");
 }
 
-void run_compare(const CompareArgs& a) {
-  auto model = std::make_shared<const IkModel>(load_model(a.model));
+void run_compare(const CompareArgs& a, const std::shared_ptr<const IkModel>& model) {
   DataSplits data = dataset_of(*model);
   if (a.poses > data.test.size()) {
     throw std::invalid_argument("--poses: the model's test split has " +
@@ -246,14 +245,17 @@ void add_compare_command(CLI::App& app) {
     if (r->robot.urdf.empty() && a->model.empty()) {
       throw std::invalid_argument("compare: give --model, --robot, or both (a spatial model)");
     }
-    if (r->robot.urdf.empty()) return run_compare(*a);
+    // A model's file carries its robot; --robot, if given, must be that one.
+    const std::shared_ptr<const IkModel> model =
+        a->model.empty() ? nullptr : load_model_option(a->model, r->robot);
+    if (model && !spatial_chain_of(*model)) return run_compare(*a, model);
     r->model = a->model;  // a learned model of that robot: one more row
     r->temperature = a->temperature;
     if (cmd->count("--poses")) r->targets = static_cast<int>(a->poses);
     if (cmd->count("-k")) r->k = a->k;
     r->seed = a->seed;
     r->json = a->json;
-    run_compare_robot(*r);
+    run_compare_robot(*r, model);
   });
 }
 

@@ -30,7 +30,7 @@ struct EvalArgs {
   std::int64_t uniform_targets = 10000;
   std::int64_t support_min_count = 1;
   double temperature = 1.0;
-  RobotArgs robot;  // the URDF of a spatial model
+  RobotArgs robot;  // a spatial model's URDF: optional, its file carries it
   std::int64_t mmd_poses = 20;
   int reference_solutions = 200;
 };
@@ -77,7 +77,8 @@ void print_eval_json(const EvalArgs& a, const IkModel& model, const EvalReport& 
 }
 
 void run_eval(const EvalArgs& a) {
-  const IkModel loaded = load_model(a.model, a.robot.urdf.empty() ? nullptr : load_robot(a.robot));
+  const std::shared_ptr<const IkModel> shared = load_model_option(a.model, a.robot);
+  const IkModel& loaded = *shared;
   if (!a.refit.empty()) require_expost(loaded, "--refit", "it replaces an ex-post density");
   const DatasetOptions d = dataset_options_of(loaded);
   const std::int64_t poses = a.poses > 0 ? std::min(a.poses, d.test) : d.test;
@@ -86,10 +87,10 @@ void run_eval(const EvalArgs& a) {
                    std::to_string(poses) + " test poses",
                double(poses) * a.samples_per_pose * (2.0 * loaded.dof() + 2) * sizeof(double));
   const DataSplits data = dataset_of(loaded);
-  if (!a.robot.urdf.empty()) {
+  if (spatial_chain_of(loaded)) {
     if (a.bands) throw std::invalid_argument("--bands: planar arms only");
     if (!a.refit.empty()) throw std::invalid_argument("--refit-density: planar arms only");
-    print_spatial_eval(std::make_shared<const IkModel>(loaded), data.test,
+    print_spatial_eval(shared, data.test,
                        {a.samples_per_pose, a.poses, a.temperature, a.seed, a.json, a.mmd_poses,
                         a.reference_solutions});
     return;
@@ -103,7 +104,7 @@ void run_eval(const EvalArgs& a) {
                a.temperature,
                a.seed,
                a.json};
-    print_radius_bands(std::make_shared<const IkModel>(loaded), data.test, data.train.pose, b);
+    print_radius_bands(shared, data.test, data.train.pose, b);
     return;
   }
   const IkModel model =
@@ -184,11 +185,11 @@ void add_eval_command(CLI::App& app) {
                   "Conditional models: latents z ~ N(0, t^2 I) (default 1)");
   add_robot_options(cmd, &a->robot, false);
   cmd->add_option("--mmd-poses", a->mmd_poses,
-                  "--robot: posterior MMD against a many-restart reference on the first N "
+                  "Spatial models: posterior MMD against a many-restart reference on the first N "
                   "test poses (default 20; 0: skipped)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--reference-solutions", a->reference_solutions,
-                  "--robot: distinct refined solutions in each reference set (default 200)")
+                  "Spatial models: distinct refined solutions in each reference set (default 200)")
       ->check(CLI::Range(10, 100000));
   cmd->add_flag("--json", a->json, "Print JSON");
   cmd->callback([a] { run_eval(*a); });

@@ -22,13 +22,11 @@ struct SolveArgs {
   double seed_pull = 0, tolerance = 1e-9;
   bool no_refine = false, json = false;
   double temperature = 1.0;
-  RobotArgs robot;  // a spatial model's URDF
 };
 
-void run_solve(const SolveArgs& a) {
-  const bool spatial = !a.robot.urdf.empty();
-  const std::shared_ptr<const SpatialChain> chain = spatial ? load_robot(a.robot) : nullptr;
-  auto model = std::make_shared<IkModel>(load_model(a.model, chain));
+void run_solve(const SolveArgs& a, const std::shared_ptr<const IkModel>& model) {
+  const std::shared_ptr<const SpatialChain> chain = spatial_chain_of(*model);
+  const bool spatial = chain != nullptr;
   const Eigen::VectorXd pose =
       spatial ? parse_spatial_pose(a.pose, *chain) : parse_pose(a.pose, model->pose_dim());
   SolveOptions o;
@@ -139,14 +137,15 @@ void add_solve_command(CLI::App& app) {
       throw std::invalid_argument("solve: give --model, --robot, or both (a spatial model)");
     }
     if (!a->model.empty()) {
-      if (has_robot) {
+      // Its file carries its robot; --robot, if given, must be that one.
+      const std::shared_ptr<const IkModel> model = load_model_option(a->model, r->robot);
+      if (spatial_chain_of(*model)) {
         // A spatial model: its limits bound the refinement, and success is
         // 1e-6 m and rad unless --tolerance says otherwise.
-        a->robot = r->robot;
         if (!cmd->count("--backend")) a->backend = "bounded";
         if (!cmd->count("--tolerance")) a->tolerance = 1e-6;
       }
-      return run_solve(*a);
+      return run_solve(*a, model);
     }
     r->pose = a->pose;
     r->k = a->k;

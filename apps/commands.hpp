@@ -16,5 +16,6 @@ void add_plot_command(CLI::App& app);
 void add_refit_command(CLI::App& app);
 void add_ablate_command(CLI::App& app);
 void add_bench_ik_command(CLI::App& app);
+void add_embed_robot_command(CLI::App& app);
 
 }  // namespace innik::cli

@@ -24,8 +24,9 @@ std::size_t model_bytes(const IkModel& model) {
 
 }  // namespace
 
-void run_compare_robot(const CompareRobotArgs& a) {
-  const auto robot = load_robot(a.robot);
+void run_compare_robot(const CompareRobotArgs& a, std::shared_ptr<const IkModel> model) {
+  const std::shared_ptr<const SpatialChain> robot =
+      model ? spatial_chain_of(*model) : load_robot(a.robot);
   if (a.targets < 1) throw std::invalid_argument("--poses: must be >= 1");
   if (a.k < 1) throw std::invalid_argument("-k: must be >= 1");
   if (!(a.time_cap_ms > 0)) throw std::invalid_argument("--time-cap-ms: must be > 0");
@@ -40,9 +41,7 @@ void run_compare_robot(const CompareRobotArgs& a) {
       throw std::invalid_argument(std::string("--solvers: ") + e.what());
     }
   }
-  std::shared_ptr<const IkModel> model;
-  if (!a.model.empty()) {
-    model = std::make_shared<const IkModel>(load_model(a.model, robot));
+  if (model) {
     ModelSeedOptions o;
     o.starts_per_k = a.lookup.starts_per_k;  // as many starts as lookup's
     o.temperature = a.temperature;
@@ -82,7 +81,7 @@ void run_compare_robot(const CompareRobotArgs& a) {
   std::printf(
       "%s: %d targets (uniform within limits, seed %llu), k = %d, cap %.3g ms, "
       "tolerance %.0e\n",
-      a.robot.urdf.c_str(), a.targets, static_cast<unsigned long long>(a.seed), a.k, a.time_cap_ms,
+      (a.robot.urdf.empty() ? "the robot of " + a.model : a.robot.urdf).c_str(), a.targets, static_cast<unsigned long long>(a.seed), a.k, a.time_cap_ms,
       a.tolerance);
   std::printf("%-17s %8s %8s %9s %9s %9s %11s %11s %9s\n", "solver", "success", "all k", "found/k",
               "median ms", "p99 ms", "max pos m", "max rot rad", "diversity");

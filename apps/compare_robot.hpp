@@ -3,8 +3,10 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 
+#include "innik/model/model.hpp"
 #include "innik/solve/lookup_ik.hpp"
 #include "robot_option.hpp"
 
@@ -17,13 +19,15 @@ struct CompareRobotArgs {
   std::uint64_t seed = 0;
   std::string solvers = "bounded-lm,newton,slsqp,kdl-lma,lookup";
   PoseTableOptions lookup;
-  // A learned model of the same robot (--model): one more row, its seeds
-  // in front of the bounded LM (solve/model_seeded_ik.hpp).
+  // The file name of the learned model passed to run_compare_robot.
   std::string model;
   double temperature = 1.0;
   bool json = false;
 };
 
-void run_compare_robot(const CompareRobotArgs& a);
+// model: a learned model of a URDF arm (--model), or null. With it, one row
+// more, its seeds in front of the bounded LM (solve/model_seeded_ik.hpp),
+// and the arm is the model's (a.robot, if given, was checked to be it).
+void run_compare_robot(const CompareRobotArgs& a, std::shared_ptr<const IkModel> model);
 
 }  // namespace innik::cli

@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   innik::cli::add_refit_command(app);
   innik::cli::add_ablate_command(app);
   innik::cli::add_bench_ik_command(app);
+  innik::cli::add_embed_robot_command(app);
   innik::cli::check_numbers_strictly(app);
   // CLI11 would only say "a subcommand is required" for `innik fly`.
   if (argc > 1) {

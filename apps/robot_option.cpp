@@ -21,12 +21,40 @@ std::shared_ptr<const SpatialChain> load_robot(const RobotArgs& args) {
   return load_urdf(args.urdf, o);
 }
 
-std::shared_ptr<const Robot> load_robot_or_paper_arm(const RobotArgs& args, int dof) {
-  if (!args.urdf.empty()) return load_robot(args);
+namespace {
+
+void refuse_chain_options_without_robot(const RobotArgs& args) {
   if (!args.base.empty() || !args.tip.empty() || args.position_only) {
     throw std::invalid_argument("--base, --tip and --position-only need --robot FILE");
   }
+}
+
+}  // namespace
+
+std::shared_ptr<const Robot> load_robot_or_paper_arm(const RobotArgs& args, int dof) {
+  if (!args.urdf.empty()) return load_robot(args);
+  refuse_chain_options_without_robot(args);
   return std::make_shared<PlanarChain>(paper_arm(dof));
+}
+
+std::shared_ptr<const IkModel> load_model_option(const std::string& path, const RobotArgs& args) {
+  if (args.urdf.empty()) {
+    refuse_chain_options_without_robot(args);
+    return std::make_shared<const IkModel>(load_model(path));
+  }
+  const std::shared_ptr<const SpatialChain> chain = load_robot(args);
+  // Checked here so that the refusal names the option, not only the file.
+  const std::string id = model_robot_id(path);
+  if (chain->id() != id) {
+    throw std::invalid_argument("--robot: " + args.urdf + " gives the chain " + chain->id() +
+                                ", but " + path + " is a model of " + id +
+                                " (another URDF file, chain or task)");
+  }
+  return std::make_shared<const IkModel>(load_model(path, chain));
+}
+
+std::shared_ptr<const SpatialChain> spatial_chain_of(const IkModel& model) {
+  return std::dynamic_pointer_cast<const SpatialChain>(model.shared_robot());
 }
 
 JointPrior robot_prior(const std::string& kind, const Robot& robot, bool spatial) {
