@@ -97,6 +97,10 @@ if(TARGET innik_cli)
   add_dependencies(innik_spatial_model_cli_test innik_cli)
   target_compile_definitions(innik_spatial_model_cli_test PRIVATE
     INNIK_CLI_PATH="$<TARGET_FILE:innik_cli>")
+  innik_add_test(cli/model_robot_cli)
+  add_dependencies(innik_model_robot_cli_test innik_cli)
+  target_compile_definitions(innik_model_robot_cli_test PRIVATE
+    INNIK_CLI_PATH="$<TARGET_FILE:innik_cli>")
   innik_add_test(cli/cli_bad_input)
   add_dependencies(innik_cli_bad_input_test innik_cli)
   target_compile_definitions(innik_cli_bad_input_test PRIVATE

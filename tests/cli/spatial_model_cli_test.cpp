@@ -82,8 +82,8 @@ TEST(SpatialModelCli, ConditionalOnTheFullPoseTrainsEvaluatesAndRefines) {
   EXPECT_EQ(mmd.at("unrefined").at("targets"), 5);
   EXPECT_GT(mmd.at("unrefined").at("mmd").get<double>(),
             mmd.at("restart_floor").at("mmd").get<double>() + 0.15);
-  // Without its URDF the model cannot be loaded: one line, naming the need.
-  expect_rejected({"eval", "--model", model}, "URDF");
+  // The file carries its URDF; another task is refused, naming --robot.
+  expect_rejected({"eval", "--model", model, "--robot", kPanda, "--position-only"}, "--robot");
   // The latents of a conditional model are not an ex-post density's.
   expect_rejected({"refit", "--model", model, "--density", "gaussian", "--out", temp_path("refit")},
                   "conditional");
