@@ -4,6 +4,7 @@
 
 A conditional model (metadata "conditional") also gets its network run
 backwards at z = 0 for the pose x = f(THETA): conditional_seed = g^-1(0; c(x)).
+A model of a URDF chain also shows the URDF it carries (metadata "urdf").
 """
 import json
 import struct
@@ -101,6 +102,8 @@ def planar_fk(robot, theta):
 
 meta, t = read_innik(sys.argv[1])
 print("robot", meta["robot"])
+if "urdf" in meta:  # a URDF chain's file, byte for byte, and the options that pick the chain
+    print("urdf", len(meta["urdf"].encode()), "bytes", meta["urdf_options"])
 print("density", meta.get("density", "none"))  # a conditional model has none
 print("tensors", len(t))
 for name in ("density.mean", "density.joint_mean"):
