@@ -81,8 +81,8 @@ void run_compare_robot(const CompareRobotArgs& a, std::shared_ptr<const IkModel>
   std::printf(
       "%s: %d targets (uniform within limits, seed %llu), k = %d, cap %.3g ms, "
       "tolerance %.0e\n",
-      (a.robot.urdf.empty() ? "the robot of " + a.model : a.robot.urdf).c_str(), a.targets, static_cast<unsigned long long>(a.seed), a.k, a.time_cap_ms,
-      a.tolerance);
+      (a.robot.urdf.empty() ? "the robot of " + a.model : a.robot.urdf).c_str(), a.targets,
+      static_cast<unsigned long long>(a.seed), a.k, a.time_cap_ms, a.tolerance);
   std::printf("%-17s %8s %8s %9s %9s %9s %11s %11s %9s\n", "solver", "success", "all k", "found/k",
               "median ms", "p99 ms", "max pos m", "max rot rad", "diversity");
   for (const DistinctRow& r : rows) {

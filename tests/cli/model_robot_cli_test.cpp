@@ -40,8 +40,8 @@ nlohmann::json solutions(const std::vector<std::string>& args) {
 }
 
 TEST(ModelRobotCli, SolveTakesASpatialModelWithoutItsUrdf) {
-  const std::vector<std::string> solve = {"solve", "--model", kModel, "--pose", "0.4,0.2,0.5",
-                                          "-k",    "4",       "--json"};
+  const std::vector<std::string> solve = {"solve",       "--model", kModel, "--pose",
+                                          "0.4,0.2,0.5", "-k",      "4",    "--json"};
   const nlohmann::json alone = solutions(solve);
   std::vector<std::string> with_robot = solve;
   for (const char* a : {"--robot", kPanda.c_str(), "--position-only"}) with_robot.push_back(a);
@@ -77,13 +77,14 @@ TEST(ModelRobotCli, AnotherRobotIsRefusedNamingRobot) {
   const std::vector<std::string> pose = {"--pose", "0.4,0.2,0.5"};
   expect_rejected({"solve", "--model", kModel, "--robot", kPanda, "--pose", "0.4,0.2,0.5,1,0,0,0"},
                   "--robot");  // the full pose: another task
-  expect_rejected({"solve", "--model", kModel, "--robot", iiwa, "--position-only", "--pose",
-                   "0.4,0.2,0.5"},
-                  "--robot: " + iiwa);
-  expect_rejected({"eval", "--model", kModel, "--robot", kPanda}, "another URDF file, chain or task");
-  expect_rejected({"compare", "--model", kModel, "--robot", kPanda, "--tip", "panda_link7",
-                   "--position-only"},
-                  "--robot");
+  expect_rejected(
+      {"solve", "--model", kModel, "--robot", iiwa, "--position-only", "--pose", "0.4,0.2,0.5"},
+      "--robot: " + iiwa);
+  expect_rejected({"eval", "--model", kModel, "--robot", kPanda},
+                  "another URDF file, chain or task");
+  expect_rejected(
+      {"compare", "--model", kModel, "--robot", kPanda, "--tip", "panda_link7", "--position-only"},
+      "--robot");
   expect_rejected({"solve", "--model", kModel, "--position-only", "--pose", "0.4,0.2,0.5"},
                   "need --robot");
 }
@@ -94,8 +95,8 @@ TEST(ModelRobotCli, AnOldFileNeedsRobotUntilEmbedRobotRewritesIt) {
   ASSERT_EQ(file.metadata.erase("urdf") + file.metadata.erase("urdf_options"), 2u);
   const std::string old = temp_path("old"), rewritten = temp_path("rewritten");
   detail::save_safetensors(old, file);
-  const std::vector<std::string> solve = {"solve", "--model", old, "--pose", "0.4,0.2,0.5",
-                                          "-k",    "2",       "--json"};
+  const std::vector<std::string> solve = {"solve",       "--model", old, "--pose",
+                                          "0.4,0.2,0.5", "-k",      "2", "--json"};
   expect_rejected(solve, "does not hold its URDF");
   expect_rejected(solve, "--robot FILE");
   std::vector<std::string> with_robot = solve;
@@ -105,8 +106,8 @@ TEST(ModelRobotCli, AnOldFileNeedsRobotUntilEmbedRobotRewritesIt) {
   expect_rejected({"embed-robot", "--model", old, "--robot", kPanda, "--out", rewritten},
                   "--robot");  // the full pose: not the model's robot
   EXPECT_NE(::access(rewritten.c_str(), F_OK), 0) << "nothing is written when refused";
-  const Outcome r = run_innik({"embed-robot", "--model", old, "--robot", kPanda,
-                               "--position-only", "--out", rewritten});
+  const Outcome r = run_innik(
+      {"embed-robot", "--model", old, "--robot", kPanda, "--position-only", "--out", rewritten});
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("with its URDF (2985 bytes)"));
   std::vector<std::string> alone = solve;

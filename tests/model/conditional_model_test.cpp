@@ -136,8 +136,12 @@ TEST(ConditionalModel, FullPoseSpatialModelRoundTripsAndSeedsTheSolver) {
     converged += b.solutions[i].converged;
   }
   EXPECT_GE(converged, 1);  // refinement reaches the target from rough seeds
-  // Without the URDF the chain cannot be rebuilt: refused, naming the robot.
-  EXPECT_THROW(decode_model(encode_model(*model), "panda.innik"), FileError);
+  // The file carries the URDF: loaded alone, the same robot and seeds.
+  const auto alone =
+      std::make_shared<const IkModel>(decode_model(encode_model(*model), "panda.innik"));
+  EXPECT_EQ(alone->robot().id(), robot->id());
+  const Solutions c = IkSolver(alone).solve(pose, 6);
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(c.solutions[i].seed, a.solutions[i].seed);
   // The ex-post form in the arm's own width has no latent dimension here (9
   // pose features): it needs padding (robot/feature_view.hpp).
   innik::testing::expect_invalid(

@@ -227,8 +227,8 @@ TEST(ModelFile, TheStoredOptionsRebuildTheSameChain) {
   const std::shared_ptr<const SpatialChain> chain = panda_position_chain(options);
   const IkModel loaded = decode_model(encode_model(panda_model(chain)), kPath);
   const auto& rebuilt = dynamic_cast<const SpatialChain&>(loaded.robot());
-  EXPECT_EQ(rebuilt.id(), "urdf[" + urdf_content_hash(chain->urdf()->xml) +
-                              ",panda_link0,panda_link7]:position");
+  EXPECT_EQ(rebuilt.id(),
+            "urdf[" + urdf_content_hash(chain->urdf()->xml) + ",panda_link0,panda_link7]:position");
   EXPECT_EQ(rebuilt.task(), PoseTask::kPosition);
   EXPECT_EQ(rebuilt.weights().position, 2.5);
   EXPECT_EQ(rebuilt.weights().rotation, 0.25);
@@ -244,7 +244,8 @@ TEST(ModelFile, AUrdfModelRefusesAnotherRobot) {
   UrdfOptions position;
   position.task = PoseTask::kPosition;
   for (const std::shared_ptr<const Robot>& other :
-       {std::shared_ptr<const Robot>(load_urdf(std::string(INNIK_SOURCE_DIR) + "/robots/iiwa7.urdf", position)),
+       {std::shared_ptr<const Robot>(
+            load_urdf(std::string(INNIK_SOURCE_DIR) + "/robots/iiwa7.urdf", position)),
         std::shared_ptr<const Robot>(load_urdf(innik::testing::kPandaUrdf)),  // the full pose
         std::shared_ptr<const Robot>(panda_position_chain(shorter))}) {
     SCOPED_TRACE(other->id());
@@ -273,9 +274,8 @@ TEST(ModelFile, ChainsWithoutAStorableUrdfAreWrittenWithout) {
   // A chain built in code has no URDF; a URDF that is not UTF-8 cannot go
   // in the JSON header. Both files load with their robot only.
   const std::shared_ptr<const SpatialChain> panda = panda_position_chain();
-  auto in_code = std::make_shared<const SpatialChain>(panda->joints(), panda->tip_transform(),
-                                                      PoseTask::kPosition, PoseWeights{},
-                                                      panda->source());
+  auto in_code = std::make_shared<const SpatialChain>(
+      panda->joints(), panda->tip_transform(), PoseTask::kPosition, PoseWeights{}, panda->source());
   std::string latin1 = panda->urdf()->xml;
   latin1.insert(latin1.find("<robot"), "<!-- caf\xe9 -->\n");
   UrdfOptions position;
@@ -297,8 +297,7 @@ TEST(ModelFile, TheCommittedSpatialModelsCarryTheirRobot) {
   for (const char* name : {"panda-conditional", "panda-expost", "panda-position-conditional",
                            "panda-position-expost"}) {
     SCOPED_TRACE(name);
-    const IkModel model =
-        load_model(std::string(INNIK_SOURCE_DIR) + "/models/" + name + ".innik");
+    const IkModel model = load_model(std::string(INNIK_SOURCE_DIR) + "/models/" + name + ".innik");
     UrdfOptions options;
     if (std::string(name).find("position") != std::string::npos) options.task = PoseTask::kPosition;
     EXPECT_EQ(model.robot().id(), load_urdf(innik::testing::kPandaUrdf, options)->id());

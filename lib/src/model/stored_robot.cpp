@@ -50,7 +50,8 @@ UrdfOptions options_from_json(const json& j) {
   o.tip = text("tip");
   const std::string task = text("task");
   if (task != task_name(PoseTask::kFull) && task != task_name(PoseTask::kPosition)) {
-    throw std::invalid_argument("\"task\" is " + quote(task) + ", expected \"full\" or \"position\"");
+    throw std::invalid_argument("\"task\" is " + quote(task) +
+                                ", expected \"full\" or \"position\"");
   }
   o.task = task == task_name(PoseTask::kFull) ? PoseTask::kFull : PoseTask::kPosition;
   if (!j.contains("weights") || !j["weights"].is_object()) {
