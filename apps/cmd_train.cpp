@@ -301,6 +301,9 @@ void add_train_command(CLI::App& app) {
                   "(0: off)");
   cmd->add_flag("--resample", a->resample,
                 "conditional: train on poses resampled by 1/density (even workspace coverage)");
+  cmd->add_flag("--fresh-data", a->fresh_data,
+                "conditional: draw new joint configurations from the prior every epoch "
+                "(as many as --samples leaves for training) instead of cycling one dataset");
   cmd->add_option("--resample-cap", a->resample_cap,
                   "conditional: largest weight ratio of --resample (default 100)");
   cmd->add_option("--pad-std", a->pad_std,

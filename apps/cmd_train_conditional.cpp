@@ -33,8 +33,12 @@ void run_train_conditional(const TrainArgs& a, std::shared_ptr<const Robot> robo
   ConditionalTrainOptions c;
   c.softflow_max = a.softflow;
   c.resample = a.resample;
+  c.fresh_data = a.fresh_data;
   c.resample_options.cap = a.resample_cap;
   c.resample_options.seed = a.seed;
+  if (c.fresh_data && c.resample) {
+    throw std::invalid_argument("--fresh-data: cannot be combined with --resample");
+  }
   if (!c.is_valid(&why)) throw std::invalid_argument("--resample-cap: " + why);
 
   auto net = std::make_shared<ConditionalInn<float>>(config);
@@ -45,7 +49,10 @@ void run_train_conditional(const TrainArgs& a, std::shared_ptr<const Robot> robo
                  "%d epochs\n",
                  robot->id().c_str(), config.dim, static_cast<long long>(net->num_params()),
                  static_cast<long long>(data.train.size()),
-                 c.resample ? " (resampled by 1/density)" : "", o.epochs);
+                 c.resample     ? " (resampled by 1/density)"
+                 : c.fresh_data ? " (fresh from the prior every epoch)"
+                                : "",
+                 o.epochs);
   }
   o.on_epoch = [&](const EpochReport& r) {
     if (!a.quiet) {

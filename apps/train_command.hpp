@@ -41,9 +41,9 @@ struct TrainArgs {
   std::int64_t nlopt_batch = 20000;
   int nlopt_maxeval = 100, nlopt_rounds = 5;
   // --method conditional: SoftFlow's s_max (0: off), resampling ∝ 1/p̂(x)
-  // with its weight-ratio cap, the padding noise.
+  // with its weight-ratio cap, the padding noise, new rows every epoch.
   double softflow = 0;
-  bool resample = false;
+  bool resample = false, fresh_data = false;
   double resample_cap = 100, pad_std = 0.01;
 };
 

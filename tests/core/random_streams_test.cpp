@@ -22,6 +22,7 @@ constexpr StreamDomain kAllDomains[] = {
     StreamDomain::kLookupTable,        StreamDomain::kResample,
     StreamDomain::kWorkspaceTargets,   StreamDomain::kBenchTargets,
     StreamDomain::kRestartStarts,      StreamDomain::kRestartReference,
+    StreamDomain::kFreshData,
 };
 
 // The collisions the hand-picked offsets had (Adam's shuffle at epoch 4000

@@ -8,6 +8,7 @@
 #include "gradient_checker.hpp"
 #include "innik/nn/conditional_sampling.hpp"
 #include "innik/robot/kinematics.hpp"
+#include "innik/core/thread_pool.hpp"
 #include "innik/train/conditional_loss.hpp"
 
 namespace innik {
@@ -170,6 +171,43 @@ TEST(ConditionalInn, NllGradientMatchesCentralDifferences) {
       },
       p0, grad);
   EXPECT_LT(r.max_relative_error, 1e-6) << r.report();
+}
+
+// A batch of 300 is cut into 4 chunks (conditional_chunks): the NLL and its
+// gradient are the mean of the rows' own, to rounding, and the same bit for
+// bit on a pool of 2 or 3 threads as on the calling thread alone.
+TEST(ConditionalInn, ChunkedNllIsTheRowMeanOnAnyThreadCount) {
+  EXPECT_EQ(conditional_chunks(127), 1);
+  EXPECT_EQ(conditional_chunks(128), 2);
+  EXPECT_EQ(conditional_chunks(500), 4);
+  EXPECT_EQ(conditional_chunks(1 << 20), 16);
+  const auto net = random_net<double>(4, 2, 3);
+  Rng rng(5);
+  const int B = 300;
+  const RowMat<double> theta = random_matrix(rng, B, 4), cond = random_matrix(rng, B, 2);
+  ConditionalLossWorkspace<double> ws;
+  Vec<double> grad = Vec<double>::Zero(net.num_params());
+  const ConditionalLossParts parts = conditional_nll<double>(net, theta, cond, ws, grad.data());
+  double mean_nll = 0;
+  Vec<double> mean_grad = Vec<double>::Zero(net.num_params());
+  for (int r = 0; r < B; ++r) {
+    Vec<double> g = Vec<double>::Zero(net.num_params());
+    mean_nll += conditional_nll<double>(net, theta.middleRows(r, 1), cond.middleRows(r, 1), ws,
+                                        g.data())
+                    .total /
+                B;
+    mean_grad += g / B;
+  }
+  EXPECT_NEAR(parts.total, mean_nll, 1e-12 * std::abs(mean_nll));
+  EXPECT_LT((grad - mean_grad).norm(), 1e-12 * mean_grad.norm());
+  for (int threads : {2, 3}) {
+    ThreadPool pool(threads);
+    ConditionalLossWorkspace<double> pooled;
+    pooled.pool = &pool;
+    Vec<double> g = Vec<double>::Zero(net.num_params());
+    EXPECT_EQ(conditional_nll<double>(net, theta, cond, pooled, g.data()).total, parts.total);
+    EXPECT_EQ(g, grad) << threads << " threads";
+  }
 }
 
 TEST(ConditionalInn, NllOfIdentityIsHalfSquaredNorm) {

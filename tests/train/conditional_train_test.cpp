@@ -50,8 +50,8 @@ std::string temp_path(const char* name) {
 }
 
 // Samples of an untrained network (θ = z ~ N(0, I)) miss by about the arm's
-// size; a second of maximum likelihood on 16000 poses brings them to 0.24
-// (measured with these seeds; 0.33 after the first epoch).
+// size; a second of maximum likelihood on 16000 poses brings them to 0.22
+// (measured with these seeds; 0.32 after the first epoch).
 TEST(ConditionalTrain, LikelihoodTrainingReachesTheTargets) {
   ConditionalInn<float> net = tiny_net();
   const RowMatrixXd val = data().validation.pose;
@@ -102,6 +102,83 @@ TEST(ConditionalTrain, ResumedRunEqualsUninterruptedRun) {
   innik::testing::expect_invalid([&] { train_conditional(resumed, robot(), data(), other, {}); },
                                  "resume");
   std::remove(ckpt.c_str());
+}
+
+// Batches of 300 are cut into 4 chunks whose gradients add in chunk order:
+// 1, 2 and 3 threads end an epoch on the same weights, bit for bit, and a
+// second 2-thread run on the first one's.
+TEST(ConditionalTrain, WeightsAreBitIdenticalForAnyThreadCount) {
+  auto run = [](int threads) {
+    ConditionalInn<float> net = tiny_net();
+    TrainOptions o = tiny_options(1);
+    o.batch = 300;
+    o.threads = threads;
+    const TrainSummary s = train_conditional(net, robot(), data(), o, {});
+    EXPECT_EQ(s.termination, TrainTermination::kEpochsDone) << s.message;
+    return net.params();
+  };
+  const Vec<float> two = run(2);
+  EXPECT_NE(two, tiny_net().params());  // it trained
+  EXPECT_EQ(run(2), two);
+  EXPECT_EQ(run(1), two);
+  EXPECT_EQ(run(3), two);
+}
+
+// Fresh rows: the data's prior (here N(0, 0.5²) per joint) with their poses,
+// new for each epoch, the same for a seed and epoch on any thread count.
+TEST(FreshData, EachEpochDrawsNewRowsFromThePrior) {
+  const Dataset e0 = fresh_training_rows(robot(), data(), 5, 0, 1);
+  ASSERT_EQ(e0.size(), data().train.size());
+  EXPECT_EQ(fresh_training_rows(robot(), data(), 5, 0, 2).theta, e0.theta);
+  const Dataset e1 = fresh_training_rows(robot(), data(), 5, 1, 1);
+  EXPECT_GT((e1.theta - e0.theta).rowwise().norm().minCoeff(), 0);
+  EXPECT_GT((e0.theta - data().train.theta).rowwise().norm().minCoeff(), 0);
+  const Eigen::VectorXd std =
+      ((e0.theta.rowwise() - e0.theta.colwise().mean()).colwise().squaredNorm() / e0.size())
+          .cwiseSqrt();
+  EXPECT_LT((std.array() - 0.5).abs().maxCoeff(), 0.02);
+  Eigen::Vector2d pose;
+  robot().evaluate(e1.theta.row(7).data(), pose.data(), nullptr);
+  EXPECT_EQ(pose, e1.pose.row(7).transpose());
+}
+
+// Trained on fresh rows, the network learns as on the fixed set (RMSE 0.273
+// after 3 epochs, the fixed set's 0.275: measured with these seeds), ends
+// elsewhere than the fixed set's run, on the same
+// weights for 1 and 2 threads, and resumed after epoch 1 on an
+// uninterrupted run's weights.
+TEST(ConditionalTrain, FreshDataLearnsReproduciblyAndResumes) {
+  ConditionalTrainOptions fresh;
+  fresh.fresh_data = true;
+  ConditionalInn<float> whole = tiny_net();
+  const TrainSummary s = train_conditional(whole, robot(), data(), tiny_options(3), fresh);
+  ASSERT_EQ(s.termination, TrainTermination::kEpochsDone) << s.message;
+  EXPECT_LT(s.history.back().val_rmse, 0.3);
+  ConditionalInn<float> fixed = tiny_net();
+  train_conditional(fixed, robot(), data(), tiny_options(3), {});
+  EXPECT_NE(fixed.params(), whole.params());
+  ConditionalInn<float> two = tiny_net();
+  TrainOptions t = tiny_options(3);
+  t.threads = 2;
+  train_conditional(two, robot(), data(), t, fresh);
+  EXPECT_EQ(two.params(), whole.params());
+
+  const std::string ckpt = temp_path("fresh_ckpt");
+  ConditionalInn<float> part = tiny_net();
+  TrainOptions o = tiny_options(3);
+  o.checkpoint_path = ckpt;
+  o.on_epoch = [](const EpochReport&) { return false; };
+  ASSERT_EQ(train_conditional(part, robot(), data(), o, fresh).termination,
+            TrainTermination::kStopped);
+  ConditionalInn<float> resumed = tiny_net();
+  TrainOptions r = tiny_options(3);
+  r.resume_from = ckpt;
+  train_conditional(resumed, robot(), data(), r, fresh);
+  EXPECT_EQ(resumed.params(), whole.params());
+  std::remove(ckpt.c_str());
+  fresh.resample = true;
+  innik::testing::expect_invalid(
+      [&] { train_conditional(resumed, robot(), data(), tiny_options(1), fresh); }, "fresh_data");
 }
 
 IkModel conditional_model(const ConditionalInn<float>& net) {

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -9,6 +10,7 @@
 #include "core/safetensors.hpp"
 #include "innik/core/file_error.hpp"
 #include "innik/core/random_streams.hpp"
+#include "innik/core/thread_pool.hpp"
 #include "innik/nn/conditional_sampling.hpp"
 #include "innik/robot/ik_error.hpp"
 #include "innik/train/conditional_loss.hpp"
@@ -25,13 +27,19 @@ double since(Clock::time_point t0) {
 // NLL over gathered training rows: θ padded with N(0, pad_std²) noise and,
 // with SoftFlow, perturbed by N(0, s²); both drawn from the stream the
 // optimiser names (a domain's stream seed), so a resumed run sees the same
-// noise.
+// noise. The passes split each batch over `pool` (conditional_loss.hpp).
 class ConditionalObjective final : public TrainingObjective {
  public:
   ConditionalObjective(ConditionalInn<float>& net, const Robot& robot, const Dataset& set,
-                       double softflow_max)
-      : net_(net), theta_(set.theta.cast<float>()), softflow_max_(softflow_max) {
-    fill_conditions(net, robot, set.pose.data(), set.size(), 0.0f, cond_);
+                       double softflow_max, ThreadPool* pool)
+      : net_(net), robot_(robot), softflow_max_(softflow_max) {
+    set_rows(set);
+    ws_.pool = pool;
+  }
+  // Trains on `set` from now on (fresh data: a new draw each epoch).
+  void set_rows(const Dataset& set) {
+    theta_ = set.theta.cast<float>();
+    fill_conditions(net_, robot_, set.pose.data(), set.size(), 0.0f, cond_);
   }
   Vec<float>& params() override { return net_.params(); }
   Eigen::Index num_samples() const override { return theta_.rows(); }
@@ -62,8 +70,8 @@ class ConditionalObjective final : public TrainingObjective {
 
  private:
   ConditionalInn<float>& net_;
-  const RowMat<float> theta_;
-  RowMat<float> cond_;
+  const Robot& robot_;
+  RowMat<float> theta_, cond_;
   const double softflow_max_;
   RowMat<float> batch_theta_, batch_cond_;
   ConditionalLossWorkspace<float> ws_;
@@ -167,6 +175,8 @@ bool ConditionalTrainOptions::is_valid(std::string* why) const {
     msg << "softflow_max: must be finite and >= 0, got " << softflow_max;
   } else if (std::string r; resample && !resample_options.is_valid(&r)) {
     msg << r;
+  } else if (fresh_data && resample) {
+    msg << "fresh_data: cannot be combined with resample (fresh rows come from the prior)";
   } else {
     return true;
   }
@@ -176,10 +186,23 @@ bool ConditionalTrainOptions::is_valid(std::string* why) const {
 
 std::string to_json(const ConditionalTrainOptions& o) {
   return nlohmann::json{{"softflow_max", o.softflow_max},
+                        {"fresh_data", o.fresh_data},
                         {"resample", o.resample},
                         {"resample_cap", o.resample_options.cap},
                         {"resample_bins", o.resample_options.bins}}
       .dump();
+}
+
+// A dataset generated from stream (seed, kFreshData, epoch): its one
+// validation and one test row go unused.
+Dataset fresh_training_rows(const Robot& robot, const DataSplits& data, std::uint64_t seed,
+                            int epoch, int threads) {
+  DatasetOptions d;
+  d.samples = data.train.size() + 2;
+  d.validation = d.test = 1;
+  d.seed = stream_seed(seed, StreamDomain::kFreshData, static_cast<std::uint64_t>(epoch));
+  d.threads = threads;
+  return generate_dataset(robot, data.prior, d).train;
 }
 
 void fit_condition_normalization(ConditionalInn<float>& net, const Robot& robot,
@@ -223,16 +246,14 @@ TrainSummary train_conditional(ConditionalInn<float>& net, const Robot& robot,
   Dataset val{data.validation.theta.topRows(val_rows), data.validation.pose.topRows(val_rows)};
   const std::int64_t total_steps = std::int64_t{o.epochs} * (train_set.size() / o.batch);
   AdamOptimizer opt(net.num_params(), o.adam, o.schedule, o.batch, total_steps);
-  ConditionalObjective objective(net, robot, train_set, c.softflow_max);
-  ConditionalObjective val_objective(net, robot, val, 0.0);
+  // --threads: one pool splits every pass of training and validation.
+  std::unique_ptr<ThreadPool> pool;
+  if (o.threads > 1) pool = std::make_unique<ThreadPool>(o.threads);
+  ConditionalObjective objective(net, robot, train_set, c.softflow_max, pool.get());
+  ConditionalObjective val_objective(net, robot, val, 0.0, pool.get());
   const std::string context = run_context(net, robot, data, o, c);
   Progress p;
   if (!o.resume_from.empty()) read_checkpoint(o.resume_from, net, opt, p, context);
-  struct RestoreThreads {
-    int saved = Eigen::nbThreads();
-    ~RestoreThreads() { Eigen::setNbThreads(saved); }
-  } restore_threads;
-  Eigen::setNbThreads(o.threads);
 
   TrainSummary summary;
   const auto t0 = Clock::now();
@@ -282,6 +303,9 @@ TrainSummary train_conditional(ConditionalInn<float>& net, const Robot& robot,
   };
   Vec<float> last_good = net.params();
   while (p.epoch < o.epochs) {
+    if (c.fresh_data) {
+      objective.set_rows(fresh_training_rows(robot, data, o.seed, p.epoch, o.threads));
+    }
     EpochControl control;
     control.epoch = control.phase_epoch = p.epoch;
     control.step = p.step;

@@ -41,6 +41,7 @@ enum class StreamDomain : std::uint64_t {
   kBenchTargets,        // bench_ik_targets: configurations behind the targets
   kRestartStarts,       // the restart loop's random starts; index: the pose's hash
   kRestartReference,    // restart_reference: its loop's seed; index: the draw
+  kFreshData,           // conditional training's fresh rows; index: the epoch
 };
 
 // The seed of stream `index` of `domain` under the user's `seed`.

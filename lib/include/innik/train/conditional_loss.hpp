@@ -2,17 +2,39 @@
 // features, under z = g(θ; c) ~ N(0, I):
 //   NLL = ½‖z‖² − log|det ∂z/∂θ|   per sample (the constant dim/2·log 2π
 // left out), averaged over the batch.
+//
+// The batch is cut into chunks whose boundaries depend on the batch size
+// only (conditional_chunks); each chunk's pass runs on one thread of the
+// pool, and the chunks' sums and gradients are added in chunk order, so the
+// result is the same bit for bit whatever the thread count.
 #pragma once
 
+#include <vector>
+
+#include "innik/core/thread_pool.hpp"
 #include "innik/nn/conditional_inn.hpp"
 
 namespace innik {
 
+// Chunks a batch of B rows is cut into: a power of two, at most 16, with at
+// least 64 rows each (1 below 128 rows); chunk i holds rows
+// [B·i/n, B·(i+1)/n). A power of two splits evenly over 1, 2, 4, ... threads.
+int conditional_chunks(Eigen::Index batch);
+
 template <typename T>
 struct ConditionalLossWorkspace {
-  RowMat<T> z, d_z;
-  Vec<T> log_det, d_log_det;
-  typename ConditionalInn<T>::Workspace net;
+  // The threads the chunks are spread over; null: the calling thread only.
+  ThreadPool* pool = nullptr;
+  // One thread's scratch for one chunk size (chunks are B/n rows rounded
+  // down or up, so each thread keeps two and never resizes in steady state).
+  struct Scratch {
+    RowMat<T> z, d_z;
+    Vec<T> log_det, d_log_det;
+    typename ConditionalInn<T>::Workspace net;
+  };
+  std::vector<Scratch> scratch;       // 2 per thread
+  std::vector<Vec<T>> chunk_grads;    // chunks 1.. (chunk 0 adds into grad)
+  std::vector<double> latent_sums, log_det_sums;  // per chunk
 };
 
 struct ConditionalLossParts {
