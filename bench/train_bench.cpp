@@ -9,6 +9,8 @@
 //   blas_ratio = (the same chain through the BLAS's raw sgemm) / step.
 // BM_TrainThreads*: the step on 1 and on 2 threads (data-parallel passes),
 // interleaved rounds of wall time; speedup = 1-thread time / 2-thread time.
+// BM_TrainThreadsConditionalPanda: the same for the conditional INN's NLL
+// at Panda's shapes.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -19,6 +21,7 @@
 #include "innik/core/thread_pool.hpp"
 #include "innik/data/dataset.hpp"
 #include "innik/train/bidirectional.hpp"
+#include "innik/train/conditional_loss.hpp"
 #include "innik/train/losses.hpp"
 #include "innik/train/optim.hpp"
 
@@ -126,21 +129,17 @@ void train_step(benchmark::State& state, Recipe recipe) {
 #endif
 }
 
-// Wall time of the step on 1 and on 2 threads, in alternating rounds (so
-// that both see the same load); medians of the rounds.
-void train_threads(benchmark::State& state, Recipe recipe) {
-  Eigen::setNbThreads(1);
-  TrainCase c(static_cast<int>(state.range(0)), recipe);
-  innik::ThreadPool pool(2);
-  c.set_pool(&pool);
-  for (auto _ : state) c.step();
+// Wall time of step(threads) on 1 and on 2 threads, in alternating rounds
+// (so that both see the same load); medians of the rounds into the
+// counters one_thread_ms, two_threads_ms and speedup.
+template <typename Step>
+void time_thread_rounds(benchmark::State& state, Step step) {
   std::vector<double> one, two;
   for (int round = 0; round < 7; ++round) {
     for (int threads : {1, 2}) {
-      c.set_pool(threads == 2 ? &pool : nullptr);
-      c.step();  // resizes the workspaces for this split
+      step(threads);  // resizes the workspaces for this split
       const double t0 = wall_seconds();
-      for (int i = 0; i < 3; ++i) c.step();
+      for (int i = 0; i < 3; ++i) step(threads);
       (threads == 1 ? one : two).push_back((wall_seconds() - t0) / 3);
     }
   }
@@ -148,10 +147,57 @@ void train_threads(benchmark::State& state, Recipe recipe) {
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
   };
-  state.SetItemsProcessed(state.iterations() * TrainCase::kBatch);
   state.counters["one_thread_ms"] = median(one) * 1e3;
   state.counters["two_threads_ms"] = median(two) * 1e3;
   state.counters["speedup"] = median(one) / median(two);
+}
+
+void train_threads(benchmark::State& state, Recipe recipe) {
+  Eigen::setNbThreads(1);
+  TrainCase c(static_cast<int>(state.range(0)), recipe);
+  innik::ThreadPool pool(2);
+  c.set_pool(&pool);
+  for (auto _ : state) c.step();
+  state.SetItemsProcessed(state.iterations() * TrainCase::kBatch);
+  time_thread_rounds(state, [&](int threads) {
+    c.set_pool(threads == 2 ? &pool : nullptr);
+    c.step();
+  });
+}
+
+// The conditional INN's NLL step (forward, backward, Adam) at
+// models/panda-conditional.innik's shapes: 7 joints padded to 8, 9 pose
+// features, 8 blocks of 2×256 subnets, batch 500; random rows (the cost does
+// not depend on the values). items_per_second: samples/s on 2 threads.
+void BM_TrainThreadsConditionalPanda(benchmark::State& state) {
+  innik::ConditionalInnConfig k;
+  k.dof = 7;
+  k.dim = innik::conditional_width(k.dof);
+  k.cond_dim = 9;
+  k.blocks = 8;
+  k.hidden = 256;
+  innik::ConditionalInn<float> net(k);
+  constexpr int kBatch = 500;
+  innik::RowMat<float> theta(kBatch, k.dim), cond(kBatch, k.cond_dim);
+  innik::Rng rng(3);
+  for (Eigen::Index i = 0; i < theta.size(); ++i) theta.data()[i] = float(rng.normal());
+  for (Eigen::Index i = 0; i < cond.size(); ++i) cond.data()[i] = float(rng.normal());
+  innik::Adam adam(net.num_params(), {});
+  innik::Vec<float> grad(net.num_params());
+  innik::ThreadPool pool(2);
+  innik::ConditionalLossWorkspace<float> one, two;
+  two.pool = &pool;
+  auto step = [&](int threads) {
+    grad.setZero();
+    const auto parts =
+        innik::conditional_nll<float>(net, theta, cond, threads == 2 ? two : one, grad.data());
+    benchmark::DoNotOptimize(parts.total);
+    adam.step(net.params().data(), grad.data(), 1e-5);
+  };
+  for (auto _ : state) step(2);
+  state.SetItemsProcessed(state.iterations() * kBatch);
+  state.counters["params"] = static_cast<double>(net.num_params());
+  time_thread_rounds(state, step);
 }
 
 void BM_TrainStepExPostLiteral(benchmark::State& state) { train_step(state, Recipe::kLiteral); }
@@ -176,6 +222,7 @@ BENCHMARK(BM_TrainThreadsExPostLiteral)
     ->UseRealTime();
 BENCHMARK(BM_TrainThreadsExPost)->Arg(512)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_TrainThreadsBidirectional)->Arg(512)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_TrainThreadsConditionalPanda)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

@@ -1,5 +1,6 @@
 #include "innik/train/conditional_loss.hpp"
 
+#include <atomic>
 #include <stdexcept>
 #include <string>
 
@@ -63,8 +64,12 @@ ConditionalLossParts conditional_nll(const ConditionalInn<T>& net, const ConstRo
     s.d_log_det.setConstant(rows, T(-1) / T(B));
     net.backward_forward(s.d_z, s.d_log_det.data(), s.net, g, nullptr, nullptr);
   };
+  // Chunks are handed out as threads come free (a thread the shared machine
+  // holds up leaves its share to the others); which thread runs a chunk
+  // changes nothing but its scratch.
+  std::atomic<int> next{0};
   auto lane = [&](int thread) {
-    for (int i = thread; i < chunks; i += threads) run_chunk(thread, i);
+    for (int i; (i = next.fetch_add(1, std::memory_order_relaxed)) < chunks;) run_chunk(thread, i);
   };
   // Each thread adds a fixed range of parameters, chunk by chunk in order:
   // every sum has the same terms in the same order for any thread count.
