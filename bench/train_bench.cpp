@@ -192,12 +192,20 @@ void BM_TrainThreadsConditionalPanda(benchmark::State& state) {
     const auto parts =
         innik::conditional_nll<float>(net, theta, cond, threads == 2 ? two : one, grad.data());
     benchmark::DoNotOptimize(parts.total);
-    adam.step(net.params().data(), grad.data(), 1e-5);
+    adam.step(net.params().data(), grad.data(), 1e-5, threads == 2 ? &pool : nullptr);
   };
   for (auto _ : state) step(2);
   state.SetItemsProcessed(state.iterations() * kBatch);
   state.counters["params"] = static_cast<double>(net.num_params());
   time_thread_rounds(state, step);
+  // Thread CPU time (little affected by other jobs' load) of the 1-thread
+  // step and of its Adam update (13 % of it: on one thread it would bound
+  // 2 threads' speedup at 1.77, so it runs on the pool too).
+  const double t_step = seconds_per_call([&] { step(1); });
+  const double t_adam =
+      seconds_per_call([&] { adam.step(net.params().data(), grad.data(), 1e-5); });
+  state.counters["step_cpu_ms"] = t_step * 1e3;
+  state.counters["adam_cpu_ms"] = t_adam * 1e3;
 }
 
 void BM_TrainStepExPostLiteral(benchmark::State& state) { train_step(state, Recipe::kLiteral); }

@@ -246,9 +246,11 @@ TrainSummary train_conditional(ConditionalInn<float>& net, const Robot& robot,
   Dataset val{data.validation.theta.topRows(val_rows), data.validation.pose.topRows(val_rows)};
   const std::int64_t total_steps = std::int64_t{o.epochs} * (train_set.size() / o.batch);
   AdamOptimizer opt(net.num_params(), o.adam, o.schedule, o.batch, total_steps);
-  // --threads: one pool splits every pass of training and validation.
+  // --threads: one pool splits every pass of training and validation and
+  // Adam's update.
   std::unique_ptr<ThreadPool> pool;
   if (o.threads > 1) pool = std::make_unique<ThreadPool>(o.threads);
+  opt.set_pool(pool.get());
   ConditionalObjective objective(net, robot, train_set, c.softflow_max, pool.get());
   ConditionalObjective val_objective(net, robot, val, 0.0, pool.get());
   const std::string context = run_context(net, robot, data, o, c);

@@ -1,5 +1,6 @@
 #include "innik/train/optim.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <numeric>
@@ -7,6 +8,7 @@
 #include <stdexcept>
 
 #include "innik/core/random_streams.hpp"
+#include "innik/core/thread_pool.hpp"
 
 namespace innik {
 
@@ -34,9 +36,8 @@ Adam::Adam(Eigen::Index num_params, const AdamOptions& options)
   if (!options.is_valid(&why)) throw std::invalid_argument(why);
 }
 
-double Adam::step(float* params, const float* grad, double lr) {
+double Adam::step(float* params, const float* grad, double lr, ThreadPool* pool) {
   const Eigen::Index n = m_.size();
-  Eigen::Map<Vec<float>> p(params, n);
   const Eigen::Map<const Vec<float>> g(grad, n);
   // In double: ‖g‖² of a float gradient can overflow float.
   const double norm = std::sqrt(g.cast<double>().squaredNorm());
@@ -49,10 +50,28 @@ double Adam::step(float* params, const float* grad, double lr) {
   const double c2 = 1 - std::pow(b2, double(t_));
   const double alpha = lr * std::sqrt(c2) / c1;
   const double eps = options_.epsilon * std::sqrt(c2);
-  m_ = b1 * m_ + ((1 - b1) * scale) * g.cast<double>();
-  v_ = b2 * v_ + ((1 - b2) * scale * scale) * g.cast<double>().cwiseAbs2();
-  if (options_.weight_decay > 0) p *= float(1 - lr * options_.weight_decay);
-  p.array() -= (alpha * m_.array() / (v_.array().sqrt() + eps)).cast<float>();
+  auto update = [&](Eigen::Index i0, Eigen::Index len) {
+    Eigen::Map<Vec<float>> p(params + i0, len);
+    const auto gi = g.segment(i0, len).cast<double>();
+    auto m = m_.segment(i0, len), v = v_.segment(i0, len);
+    m = b1 * m + ((1 - b1) * scale) * gi;
+    v = b2 * v + ((1 - b2) * scale * scale) * gi.cwiseAbs2();
+    if (options_.weight_decay > 0) p *= float(1 - lr * options_.weight_decay);
+    p.array() -= (alpha * m.array() / (v.array().sqrt() + eps)).cast<float>();
+  };
+  if (!pool || pool->size() < 2) {
+    update(0, n);
+    return norm;
+  }
+  // Range boundaries on whole 64-value blocks keep each value's path (the
+  // vectorised body or the array's tail) what it is on one thread.
+  const Eigen::Index blocks = (n + 63) / 64;
+  auto part = [&](int t) {
+    const Eigen::Index i0 = 64 * (blocks * t / pool->size());
+    const Eigen::Index i1 = std::min(n, 64 * (blocks * (t + 1) / pool->size()));
+    if (i1 > i0) update(i0, i1 - i0);
+  };
+  pool->run(part);
   return norm;
 }
 
@@ -189,7 +208,7 @@ EpochOutcome AdamOptimizer::run_epoch(TrainingObjective& objective, const EpochC
                     " (loss " + std::to_string(loss) + ")";
       return out;
     }
-    adam_.step(objective.params().data(), grad_.data(), learning_rate_at(step));
+    adam_.step(objective.params().data(), grad_.data(), learning_rate_at(step), pool_);
     ++step;
     ++next_batch_;
     loss_sum_ += loss;

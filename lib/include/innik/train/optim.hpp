@@ -21,6 +21,8 @@
 
 namespace innik {
 
+class ThreadPool;
+
 // How a training run, or one epoch of it, ended.
 enum class TrainTermination {
   kNotRun,      // sentinel: an unfilled summary never passes for a result
@@ -136,8 +138,10 @@ class Adam {
   Adam(Eigen::Index num_params, const AdamOptions& options);
 
   // One step with learning rate lr: params and grad have num_params values.
-  // Returns the gradient norm before clipping.
-  double step(float* params, const float* grad, double lr);
+  // Returns the gradient norm before clipping. With a pool, the update is
+  // split into ranges of whole 64-value blocks: every value takes the same
+  // path as on one thread, so the result is the same bit for bit.
+  double step(float* params, const float* grad, double lr, ThreadPool* pool = nullptr);
 
   // State for checkpoints: first and second moments and the step count.
   // Kept in double: a float second moment overflows for |g| > 1.8e19.
@@ -188,6 +192,8 @@ class AdamOptimizer final : public Optimizer {
   OptimizerState save_state() const override;
   void load_state(const OptimizerState& state) override;
   const Adam& adam() const { return adam_; }
+  // Threads of Adam's update (Adam::step); null: the calling thread.
+  void set_pool(ThreadPool* pool) { pool_ = pool; }
 
  private:
   Adam adam_;
@@ -199,6 +205,7 @@ class AdamOptimizer final : public Optimizer {
   double loss_sum_ = 0;
   std::vector<std::int64_t> order_;
   Vec<float> grad_;
+  ThreadPool* pool_ = nullptr;
 };
 
 }  // namespace innik
