@@ -22,6 +22,7 @@ constexpr StreamDomain kAllDomains[] = {
     StreamDomain::kLookupTable,        StreamDomain::kResample,
     StreamDomain::kWorkspaceTargets,   StreamDomain::kBenchTargets,
     StreamDomain::kRestartStarts,      StreamDomain::kRestartReference,
+    StreamDomain::kFreshData,
     StreamDomain::kNearTargets,
 };
 
