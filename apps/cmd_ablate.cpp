@@ -93,7 +93,7 @@ void print_json(const AblateArgs& a, const std::vector<Cell>& cells) {
                                     {"fit_samples", a.fit_samples},
                                     {"reference_samples", a.reference_samples},
                                     {"rows", rows}};
-  std::cout << j.dump(2) << "\n";
+  print_json(j);
 }
 
 // The Markdown table under a line on the protocol.

@@ -98,7 +98,7 @@ void run_bench(const BenchArgs& a) {
                    {"mean_ms", p.mean_ms},
                    {"measured", false}});
     }
-    std::cout << j.dump(2) << "\n";
+    print_json(j);
     return;
   }
   std::printf(

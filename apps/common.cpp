@@ -1,12 +1,16 @@
 #include "common.hpp"
 
+#include <CLI/CLI.hpp>
+
 #include <sys/stat.h>
 #include <unistd.h>
 #include <cmath>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
+#include <iostream>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -89,14 +93,41 @@ bool same_file(const std::string& a, const std::string& b) {
   return !ec1 && !ec2 && ca == cb;
 }
 
+std::vector<NamedPath>& recorded_inputs() {
+  static std::vector<NamedPath> inputs;
+  return inputs;
+}
+
+// Options whose files a command reads (--data-cache is read when it exists).
+constexpr const char* kInputOptions[] = {"--robot", "--model", "--resume", "--data-cache"};
+
+void record_inputs_of(const CLI::App& app) {
+  for (const char* name : kInputOptions) {
+    const CLI::Option* option = app.get_option_no_throw(name);
+    if (!option) continue;
+    for (const std::string& value : option->results()) recorded_inputs().emplace_back(name, value);
+  }
+  for (const CLI::App* sub : app.get_subcommands()) record_inputs_of(*sub);
+}
+
 }  // namespace
 
+void record_command_inputs(const CLI::App& app) {
+  recorded_inputs().clear();
+  record_inputs_of(app);
+}
+
 void check_output_path(const std::string& option, const std::string& path,
-                       const std::vector<NamedPath>& inputs) {
+                       const std::vector<NamedPath>& given_inputs) {
   try {
     check_writable_file(path);
   } catch (const FileError& e) {
     throw std::invalid_argument(option + ": " + e.what());
+  }
+  std::vector<NamedPath> inputs = given_inputs;
+  for (const NamedPath& input : recorded_inputs()) {
+    // --data-cache is an input and an output of itself.
+    if (input.first != option) inputs.push_back(input);
   }
   for (const auto& [input_option, input] : inputs) {
     if (!input.empty() && same_file(path, input)) {
@@ -128,6 +159,33 @@ void require_expost(const IkModel& model, const std::string& option, const std::
   if (!model.conditional()) return;
   throw std::invalid_argument(option + ": a conditional model (method " + model.method() +
                               ") has no ex-post latents; " + needs);
+}
+
+namespace {
+
+// The JSON pointer of the first non-finite number in j, or none.
+std::optional<std::string> non_finite_member(const nlohmann::json& j, const std::string& at) {
+  if (j.is_number_float() && !std::isfinite(j.get<double>())) return at.empty() ? "/" : at;
+  if (j.is_object()) {
+    for (const auto& [key, value] : j.items()) {
+      if (auto found = non_finite_member(value, at + "/" + key)) return found;
+    }
+  } else if (j.is_array()) {
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      if (auto found = non_finite_member(j[i], at + "/" + std::to_string(i))) return found;
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+void print_json(const nlohmann::json& j) {
+  if (const auto member = non_finite_member(j, "")) {
+    throw std::runtime_error("result " + *member +
+                             " is not finite (inf or NaN); nothing printed rather than null");
+  }
+  std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
 }
 
 nlohmann::json to_json(const Eigen::VectorXd& v) {

@@ -12,6 +12,10 @@
 #include "innik/model/model.hpp"
 #include "innik/solve/solutions.hpp"
 
+namespace CLI {
+class App;
+}
+
 namespace innik::cli {
 
 // Ends the command with `status` once its message is printed (an
@@ -64,11 +68,19 @@ using NamedPath = std::pair<std::string, std::string>;
 // Throws std::invalid_argument naming `option` unless `path` can be written
 // (innik::check_writable_file: a regular file or none, in a writable
 // directory, its name and temporary name within NAME_MAX and PATH_MAX) and
-// is none of the command's `inputs` (the same file by device and inode, or
-// the same absolute path). Checked before any work, so that a typo costs
-// neither a training run nor an input file.
+// is none of the command's `inputs` nor of the files recorded by
+// record_command_inputs (the same file by device and inode, so also through
+// a symlink, a hard link or "./", or the same absolute path). The message
+// names both options. Checked before any work, so that a typo costs neither
+// a training run nor an input file.
 void check_output_path(const std::string& option, const std::string& path,
                        const std::vector<NamedPath>& inputs = {});
+
+// Records every file the parsed command line names to be read (--robot,
+// --model, --resume, --data-cache of whichever subcommand runs), so that no
+// command can write over one, even one whose own check forgot it. main()
+// calls it once parsing is complete, before any command runs.
+void record_command_inputs(const CLI::App& app);
 
 // The dataset settings a model was trained with (its recipe's "dataset"),
 // and the dataset they generate.
@@ -82,5 +94,11 @@ void require_expost(const IkModel& model, const std::string& option, const std::
 
 // JSON helpers.
 nlohmann::json to_json(const Eigen::VectorXd& v);
+
+// Prints `j` (indented, one document) on stdout. Throws std::runtime_error
+// naming the first member that holds NaN or an infinity (which JSON would
+// print as null, a silent wrong result) before anything is printed; text
+// that is not UTF-8 is printed with U+FFFD in place of its bad bytes.
+void print_json(const nlohmann::json& j);
 
 }  // namespace innik::cli

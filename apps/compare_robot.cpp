@@ -76,7 +76,7 @@ void run_compare_robot(const CompareRobotArgs& a) {
       }
       if (model && i + 1 == locals.size()) j.back()["memory_bytes"] = model_bytes(*model);
     }
-    std::cout << j.dump(2) << "\n";
+    print_json(j);
     return;
   }
   std::printf(

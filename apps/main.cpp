@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "innik/core/one_line.hpp"
 #include "innik/core/version.hpp"
 #include "numbers.hpp"
 
@@ -32,6 +33,7 @@ int main(int argc, char** argv) {
   innik::cli::add_ablate_command(app);
   innik::cli::add_bench_ik_command(app);
   innik::cli::check_numbers_strictly(app);
+  app.parse_complete_callback([&app] { innik::cli::record_command_inputs(app); });
   // CLI11 would only say "a subcommand is required" for `innik fly`.
   if (argc > 1) {
     const std::string first = argv[1];
@@ -42,7 +44,8 @@ int main(int argc, char** argv) {
       names += (names.empty() ? "" : ", ") + sub->get_name();
     }
     if (!known) {
-      std::cerr << "innik: '" << first << "' is not an innik command (expected one of " << names
+      std::cerr << "innik: '" << innik::one_line(first)
+                << "' is not an innik command (expected one of " << names
                 << "; see innik --help)\n";
       return 2;
     }
@@ -58,10 +61,11 @@ int main(int argc, char** argv) {
   } catch (const innik::cli::ExitStatus& e) {
     return e.status();
   } catch (const CLI::ParseError& e) {
-    std::cerr << "innik: " << e.what() << " (see innik --help)\n";
+    // User text (a --tip holding a newline) never splits the one line.
+    std::cerr << "innik: " << innik::one_line(e.what()) << " (see innik --help)\n";
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "innik: error: " << e.what() << "\n";
+    std::cerr << "innik: error: " << innik::one_line(e.what()) << "\n";
     return 2;
   }
   return 0;

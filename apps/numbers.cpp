@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
+#include <sstream>
 #include <stdexcept>
 #include <system_error>
 
@@ -47,11 +48,52 @@ CLI::Validator strict(const std::string& type) {
       "", "strict-" + type);
 }
 
+// Ranges that hold for an option in every command that has it
+// (docs/user-guide.md): times get an upper bound so that no wait is endless
+// ("--time-cap-ms 1e300" ran forever), temperatures one within float range.
+struct OptionRange {
+  const char* option;
+  double low, high;  // closed; low_open: low itself is refused
+  bool low_open;
+};
+constexpr OptionRange kRanges[] = {
+    {"--time-cap-ms", 0, 3'600'000, true},      // one hour per pose
+    {"--timeout-ms", 0, 3'600'000, true},       // one hour per solve
+    {"--max-seconds", 0, 2'592'000, false},     // 30 days of training
+    {"--checkpoint-minutes", 0, 43'200, true},  // 30 days
+    {"--temperature", 0, 100, true},            // z ~ N(0, t^2 I), float
+};
+
+std::string range_text(const OptionRange& r) {
+  std::ostringstream text;
+  text << (r.low_open ? "> " : ">= ") << r.low << " and <= " << r.high;
+  return text.str();
+}
+
+CLI::Validator in_range(const OptionRange& r) {
+  return CLI::Validator(
+      [r](std::string& text) -> std::string {
+        double v = 0;
+        try {
+          v = parse_finite("", text);
+        } catch (const std::invalid_argument& e) {
+          return complaint(e, "");
+        }
+        const bool low_ok = r.low_open ? v > r.low : v >= r.low;
+        if (low_ok && v <= r.high) return "";
+        return "'" + text + "' is not " + range_text(r);
+      },
+      "", std::string("range") + r.option);
+}
+
 void attach(CLI::App& app) {
   for (CLI::Option* option : app.get_options()) {
     std::string type = option->get_type_name();
     type = type.substr(0, type.find(':'));
     if (type == "UINT" || type == "INT" || type == "FLOAT") option->check(strict(type));
+    for (const OptionRange& r : kRanges) {
+      if (option->check_name(r.option)) option->check(in_range(r));
+    }
   }
   for (CLI::App* sub : app.get_subcommands({})) attach(*sub);
 }

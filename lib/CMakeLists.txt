@@ -1,10 +1,13 @@
 add_library(innik
   src/core/atomic_file.cpp
+  src/core/input_file.cpp
   src/core/json_text.cpp
+  src/core/one_line.cpp
   src/core/parallel.cpp
   src/core/thread_pool.cpp
   src/core/safetensors.cpp
   src/core/version.cpp
+  src/core/xml_depth.cpp
   src/data/dataset.cpp
   src/data/feature_dataset.cpp
   src/data/resample.cpp

@@ -14,6 +14,7 @@
 
 #include "core/atomic_file.hpp"
 #include "innik/core/file_error.hpp"
+#include "innik/core/input_file.hpp"
 
 namespace innik::detail {
 namespace {
@@ -477,7 +478,7 @@ TEST(SafetensorsFile, SaveAndLoad) {
   const TensorFile file = sample_file();
   save_safetensors(path, file);
   expect_same(file, load_safetensors(path));
-  EXPECT_EQ(read_whole_file(path), encode_safetensors(file));
+  EXPECT_EQ(read_input_file(path, kMaxModelBytes, "a test file"), encode_safetensors(file));
 
   // A corrupt file on disk is a FileError that names it.
   write_file_atomically(path, "\x02\0\0\0\0\0\0\0{"s);

@@ -4,7 +4,7 @@
 # every input that ever crashed (crashers/<target>/) to the target's entry
 # function, registered as a ctest. With -DINNIK_FUZZ=ON (clang only, see
 # scripts/sanitize fuzz): innik_fuzz_<target>, the libFuzzer binary.
-set(INNIK_FUZZ_TARGETS model dataset)
+set(INNIK_FUZZ_TARGETS model dataset urdf)
 
 add_executable(innik_fuzz_make_corpus make_corpus.cpp)
 target_link_libraries(innik_fuzz_make_corpus PRIVATE innik::innik)

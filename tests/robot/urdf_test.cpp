@@ -241,7 +241,90 @@ TEST(Urdf, RefusesWhatItCannotRepresent) {
 
 TEST(Urdf, MissingFileNamesThePath) {
   innik::testing::expect_invalid([] { load_urdf("/nonexistent/robot.urdf"); },
-                                 "/nonexistent/robot.urdf: cannot open URDF file");
+                                 "/nonexistent/robot.urdf: cannot open: No such file or directory");
+}
+
+// Issue 26: what a hostile file can make of the parser and the numbers.
+std::string nested(std::size_t depth) {
+  std::string xml = "<?xml version=\"1.0\"?><robot name=\"r\"><link name=\"a\"/>";
+  for (std::size_t i = 0; i < depth; ++i) xml += "<x>";
+  for (std::size_t i = 0; i < depth; ++i) xml += "</x>";
+  return xml + "</robot>";
+}
+
+TEST(Urdf, DeepNestingIsRefusedBeforeTheXmlParser) {
+  // 40 000 levels crashed urdfdom's recursive parser (exit 139).
+  for (std::size_t depth : {kMaxUrdfDepth, std::size_t{40000}, std::size_t{1000000}}) {
+    expect_refused(nested(depth), {},
+                   {"elements nest more than " + std::to_string(kMaxUrdfDepth) + " levels deep"});
+  }
+  // The robot element is one level: kMaxUrdfDepth - 1 <x> levels below it
+  // reach the parser, which finds no movable joint in that robot.
+  expect_refused(nested(kMaxUrdfDepth - 1), {}, {"no movable joint"});
+}
+
+TEST(Urdf, OriginsAndLimitsBeyondTheirRangeAreRefused) {
+  UrdfOptions tip_c;
+  tip_c.tip = "c";
+  // 1e200 m gave a chain whose poses were inf and NaN, printed as null.
+  expect_refused(tree_urdf("", "0 0 1", "1e200 0 0"), tip_c,
+                 {"joint 'jc'", "<origin> must be finite with xyz within +-10000 m"});
+  expect_refused(tree_urdf("", "0 0 1", "0 0 -10000.5"), tip_c, {"joint 'jc'", "<origin>"});
+  EXPECT_EQ(parse_urdf(tree_urdf("", "0 0 1", "0 0 -10000"), "x", tip_c)->dof(), 2);
+  expect_refused(tree_urdf("", "1e300 1e300 0"), tip_c, {"joint 'ja'", "<axis> is not finite"});
+  const std::string far_limit = R"(<robot name="s"><link name="a"/><link name="b"/>
+    <joint name="jl" type="prismatic"><parent link="a"/><child link="b"/>
+      <limit lower="-1e200" upper="1" effort="0" velocity="0"/></joint></robot>)";
+  expect_refused(far_limit, {}, {"joint 'jl'", "<limit> lower/upper must be finite and within"});
+}
+
+TEST(Urdf, NamesWithNewlinesOrBadUtf8GiveOneLineOfUtf8) {
+  const std::string xml =
+      "<robot name='n'><link name='a'/><link name='b'/>"
+      "<joint name='j&#10;k\xff' type='revolute'><parent link='a'/>"
+      "<child link='b'/><axis xyz='0 0 0'/>"
+      "<limit lower='-1' upper='1' effort='0' velocity='0'/></joint></robot>";
+  try {
+    parse_urdf(xml, "bad\npath.urdf");
+    ADD_FAILURE() << "accepted a zero axis";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), "bad\\npath.urdf: joint 'j\\nk\\xFF': <axis> is zero");
+  }
+  UrdfOptions tip;
+  tip.tip = "line\none";
+  expect_refused(tree_urdf(), tip, {"link 'line\\none' (tip): no such link"});
+}
+
+TEST(Urdf, FilesThatAreNotRegularAreRefusedUnread) {
+  innik::testing::expect_invalid([] { load_urdf("/dev/zero"); },
+                                 "/dev/zero: is a character device, not a regular file");
+  innik::testing::expect_invalid([] { load_urdf("/"); }, "/: is a directory, not a regular file");
+  innik::testing::expect_invalid(
+      [] { parse_urdf(std::string(kMaxUrdfBytes + 1, ' '), "big"); },
+      "big: is 67108865 bytes, more than the 67108864 a URDF file may have");
+}
+
+TEST(Urdf, LongChainParsesWithoutRecursionTrouble) {
+  // 20 000 fixed joints, then one revolute: depth in the link tree, not in
+  // the XML, so the parse must stay linear and on the stack.
+  std::string xml = "<robot name='long'><link name='l0'/>";
+  const int n = 20000;
+  for (int i = 1; i <= n + 1; ++i) xml += "<link name='l" + std::to_string(i) + "'/>";
+  for (int i = 1; i <= n; ++i) {
+    xml += "<joint name='f" + std::to_string(i) + "' type='fixed'><parent link='l" +
+           std::to_string(i - 1) + "'/><child link='l" + std::to_string(i) +
+           "'/><origin xyz='0.001 0 0'/></joint>";
+  }
+  xml += "<joint name='r' type='revolute'><parent link='l" + std::to_string(n) +
+         "'/><child link='l" + std::to_string(n + 1) +
+         "'/><axis xyz='0 0 1'/><limit lower='-1' upper='1' effort='0' velocity='0'/></joint>"
+         "</robot>";
+  const auto chain = parse_urdf(xml, "long.urdf");
+  ASSERT_EQ(chain->dof(), 1);
+  Eigen::Isometry3d T;
+  const double theta = 0;
+  chain->tip_pose(&theta, &T, nullptr);
+  EXPECT_NEAR(T.translation().x(), 20.0, 1e-9);
 }
 
 }  // namespace

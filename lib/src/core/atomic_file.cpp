@@ -6,9 +6,9 @@
 
 #include <cerrno>
 #include <cstring>
-#include <fstream>
 
 #include "innik/core/file_error.hpp"
+#include "innik/core/input_file.hpp"
 #include "innik/core/write_file.hpp"
 
 namespace innik::detail {
@@ -48,13 +48,7 @@ void check_writable_file(const std::string& path) {
   if (path.empty()) throw FileError("(empty path)", "no file name given");
   struct stat st;
   if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
-    const char* what = S_ISDIR(st.st_mode)    ? "a directory"
-                       : S_ISCHR(st.st_mode)  ? "a character device"
-                       : S_ISBLK(st.st_mode)  ? "a block device"
-                       : S_ISFIFO(st.st_mode) ? "a fifo"
-                       : S_ISSOCK(st.st_mode) ? "a socket"
-                                              : "not a regular file";
-    throw FileError(path, std::string("is ") + what + "; only a regular file is replaced");
+    throw FileError(path, "is " + file_kind(st.st_mode) + "; only a regular file is replaced");
   }
   const std::string dir = directory_of(path), name = name_of(path);
   if (name.empty() || name == "." || name == "..") {
@@ -117,26 +111,6 @@ void write_file_atomically(const std::string& path, std::string_view bytes) {
     throw FileError(path, "cannot replace file: " + why);
   }
   sync_directory(path);
-}
-
-std::string read_whole_file(const std::string& path) {
-  if (path.empty()) throw FileError("(empty path)", "no file name given");
-  struct stat st;
-  if (::stat(path.c_str(), &st) != 0) {
-    throw FileError(path, "cannot open: " + errno_text());
-  }
-  if (S_ISDIR(st.st_mode)) throw FileError(path, "is a directory, not a file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileError(path, "cannot open for reading: " + errno_text());
-  std::string bytes;
-  in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  if (size < 0) throw FileError(path, "cannot determine the file's size");
-  bytes.resize(static_cast<std::size_t>(size));
-  in.seekg(0, std::ios::beg);
-  in.read(bytes.data(), size);
-  if (in.gcount() != size) throw FileError(path, "read failed");
-  return bytes;
 }
 
 }  // namespace innik::detail

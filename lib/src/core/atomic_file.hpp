@@ -1,4 +1,4 @@
-// Whole-file reads and atomic writes (private to the library).
+// Atomic writes (private to the library).
 #pragma once
 
 #include <string>
@@ -14,9 +14,5 @@ void write_file_atomically(const std::string& path, std::string_view bytes);
 
 // See innik::check_writable_file (write_file.hpp).
 void check_writable_file(const std::string& path);
-
-// Reads the whole file; throws FileError naming the path when it is missing,
-// a directory, or unreadable.
-std::string read_whole_file(const std::string& path);
 
 }  // namespace innik::detail

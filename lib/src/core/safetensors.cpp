@@ -14,6 +14,7 @@
 #include "core/atomic_file.hpp"
 #include "core/json_text.hpp"
 #include "innik/core/file_error.hpp"
+#include "innik/core/input_file.hpp"
 
 // Tensor bytes are stored little-endian and copied with memcpy, so a
 // big-endian host would need byte swapping that is not implemented.
@@ -414,7 +415,7 @@ void save_safetensors(const std::string& path, const TensorFile& file) {
 }
 
 TensorFile load_safetensors(const std::string& path) {
-  return decode_safetensors(read_whole_file(path), path);
+  return decode_safetensors(read_input_file(path, kMaxModelBytes, "a checkpoint"), path);
 }
 
 std::vector<float> read_f32(const TensorFile& file, const std::string& name,

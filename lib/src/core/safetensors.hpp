@@ -57,7 +57,7 @@ TensorFile decode_safetensors(std::string_view bytes, const std::string& path_fo
 
 // Atomic write of encode_safetensors(file) (see write_file_atomically).
 void save_safetensors(const std::string& path, const TensorFile& file);
-// read_whole_file + decode_safetensors.
+// read_input_file (at most kMaxModelBytes) + decode_safetensors.
 TensorFile load_safetensors(const std::string& path);
 
 // Typed, validated access. `expected_shape` entries of -1 match any size.

@@ -13,11 +13,11 @@
 #include <thread>
 #include <vector>
 
-#include "core/atomic_file.hpp"
 #include "core/json_text.hpp"
 #include "core/safetensors.hpp"
 #include "data/cache_checksum.hpp"
 #include "innik/core/file_error.hpp"
+#include "innik/core/input_file.hpp"
 
 namespace innik {
 namespace {
@@ -168,14 +168,16 @@ void save_dataset(const std::string& path, const DataSplits& data) {
 namespace {
 DataSplits decode_dataset_for(std::string_view bytes, const std::string& path, const Robot* known,
                               bool* other_robot);
+
+std::string read_cache(const std::string& path) {
+  return read_input_file(path, kMaxDatasetBytes, "a dataset cache");
+}
 }  // namespace
 
-DataSplits load_dataset(const std::string& path) {
-  return decode_dataset(detail::read_whole_file(path), path);
-}
+DataSplits load_dataset(const std::string& path) { return decode_dataset(read_cache(path), path); }
 
 DataSplits load_dataset(const std::string& path, const Robot& robot) {
-  return decode_dataset(detail::read_whole_file(path), path, robot);
+  return decode_dataset(read_cache(path), path, robot);
 }
 
 DataSplits decode_dataset(std::string_view bytes, const std::string& path) {
@@ -277,8 +279,7 @@ DataSplits load_or_generate_dataset(const std::string& path, const Robot& robot,
       // With the robot given, a URDF chain's cache is read too (its id
       // cannot rebuild the chain); another robot's cache is replaced.
       bool other_robot = false;
-      DataSplits cached =
-          decode_dataset_for(detail::read_whole_file(path), path, &robot, &other_robot);
+      DataSplits cached = decode_dataset_for(read_cache(path), path, &robot, &other_robot);
       if (!other_robot && cached.seed == options.seed && same_prior(cached.prior, prior) &&
           cached.train.size() == options.samples - options.validation - options.test &&
           cached.validation.size() == options.validation && cached.test.size() == options.test) {

@@ -13,9 +13,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/atomic_file.hpp"
 #include "core/safetensors.hpp"
 #include "innik/core/file_error.hpp"
+#include "innik/core/input_file.hpp"
 #include "innik/density/gaussian_mixture.hpp"
 #include "innik/model/model.hpp"
 #include "innik/nn/conditional_sampling.hpp"
@@ -458,7 +458,8 @@ IkModel decode_model(std::string_view bytes, const std::string& path_for_errors,
 }
 
 IkModel load_model(const std::string& path, std::shared_ptr<const Robot> robot) {
-  return decode_model(detail::read_whole_file(path), path, std::move(robot));
+  return decode_model(read_input_file(path, kMaxModelBytes, "a model file"), path,
+                      std::move(robot));
 }
 
 }  // namespace innik

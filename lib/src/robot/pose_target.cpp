@@ -19,6 +19,14 @@ PoseTarget pose_target(const Eigen::VectorXd& values, const std::string& arg) {
       throw std::invalid_argument(msg.str());
     }
   }
+  for (Eigen::Index i = 0; i < 3; ++i) {
+    if (!(std::abs(values[i]) <= kMaxTargetPosition)) {
+      std::ostringstream msg;
+      msg << arg << "[" << i << "]: position " << values[i] << " is beyond +-"
+          << kMaxTargetPosition << " m";
+      throw std::invalid_argument(msg.str());
+    }
+  }
   PoseTarget out;
   out.values = values;
   if (values.size() == 3) {

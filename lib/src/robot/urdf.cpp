@@ -1,11 +1,8 @@
 #include "innik/robot/urdf.hpp"
 
-#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <cstring>
-#include <fstream>
 #include <limits>
 #include <mutex>
 #include <sstream>
@@ -13,6 +10,11 @@
 
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
+
+#include "core/xml_depth.hpp"
+#include "innik/core/file_error.hpp"
+#include "innik/core/input_file.hpp"
+#include "innik/core/one_line.hpp"
 
 namespace innik {
 namespace {
@@ -50,10 +52,12 @@ urdf::ModelInterfaceSharedPtr parse_capturing(std::string_view xml, std::string*
   return model;
 }
 
+// Names in the file may hold newlines or bytes that are not UTF-8: the
+// message stays one printable line.
 struct Fail {
   const std::string& path;
   std::invalid_argument operator()(const std::string& what) const {
-    return std::invalid_argument(path + ": " + what);
+    return std::invalid_argument(one_line(path + ": " + what));
   }
 };
 
@@ -66,11 +70,16 @@ Eigen::Isometry3d to_isometry(const urdf::Pose& pose) {
   return T;
 }
 
-bool finite_pose(const urdf::Pose& pose) {
+// Finite, and the position within kMaxUrdfLength, so that no product of
+// the chain's transforms overflows to inf or NaN.
+bool bounded_pose(const urdf::Pose& pose) {
   const urdf::Vector3& p = pose.position;
   const urdf::Rotation& r = pose.rotation;
-  for (double v : {p.x, p.y, p.z, r.x, r.y, r.z, r.w}) {
+  for (double v : {r.x, r.y, r.z, r.w}) {
     if (!std::isfinite(v)) return false;
+  }
+  for (double v : {p.x, p.y, p.z}) {
+    if (!(std::abs(v) <= kMaxUrdfLength)) return false;
   }
   return true;
 }
@@ -114,7 +123,7 @@ SpatialJoint movable_joint(const urdf::Joint& j, const Fail& fail) {
   out.type = j.type == urdf::Joint::PRISMATIC ? SpatialJoint::Type::kPrismatic
                                               : SpatialJoint::Type::kRevolute;
   out.axis = Eigen::Vector3d(j.axis.x, j.axis.y, j.axis.z);
-  if (!out.axis.allFinite()) throw fail(where + ": <axis> is not finite");
+  if (!std::isfinite(out.axis.norm())) throw fail(where + ": <axis> is not finite");
   if (out.axis.norm() < 1e-12) throw fail(where + ": <axis> is zero");
   if (j.type == urdf::Joint::CONTINUOUS) {
     out.lower = -std::numeric_limits<double>::infinity();
@@ -124,8 +133,11 @@ SpatialJoint movable_joint(const urdf::Joint& j, const Fail& fail) {
   if (!j.limits) throw fail(where + ": <limit> is missing");
   out.lower = j.limits->lower;
   out.upper = j.limits->upper;
-  if (!std::isfinite(out.lower) || !std::isfinite(out.upper)) {
-    throw fail(where + ": <limit> lower/upper are not finite");
+  if (!(std::abs(out.lower) <= kMaxUrdfLength) || !(std::abs(out.upper) <= kMaxUrdfLength)) {
+    std::ostringstream msg;
+    msg << where << ": <limit> lower/upper must be finite and within +-" << kMaxUrdfLength
+        << ", got " << out.lower << " and " << out.upper;
+    throw fail(msg.str());
   }
   if (out.lower > out.upper) {
     std::ostringstream msg;
@@ -151,6 +163,15 @@ std::string urdf_content_hash(std::string_view bytes) {
 std::unique_ptr<SpatialChain> parse_urdf(std::string_view xml, const std::string& path,
                                          const UrdfOptions& options) {
   const Fail fail{path};
+  if (xml.size() > kMaxUrdfBytes) {
+    throw fail("is " + std::to_string(xml.size()) + " bytes, more than the " +
+               std::to_string(kMaxUrdfBytes) + " a URDF file may have");
+  }
+  // Before the XML parser sees the text: it recurses once per level.
+  if (detail::xml_depth(xml, kMaxUrdfDepth) > kMaxUrdfDepth) {
+    throw fail("elements nest more than " + std::to_string(kMaxUrdfDepth) +
+               " levels deep; not a URDF");
+  }
   std::string errors;
   const urdf::ModelInterfaceSharedPtr model = parse_capturing(xml, &errors);
   if (!model) throw fail("not a valid URDF: " + (errors.empty() ? "parse failed" : errors));
@@ -164,8 +185,10 @@ std::unique_ptr<SpatialChain> parse_urdf(std::string_view xml, const std::string
   Eigen::Isometry3d pending = Eigen::Isometry3d::Identity();  // fixed joints so far
   for (const urdf::JointConstSharedPtr& j : path_joints) {
     const std::string where = "joint '" + j->name + "'";
-    if (!finite_pose(j->parent_to_joint_origin_transform)) {
-      throw fail(where + ": <origin> is not finite");
+    if (!bounded_pose(j->parent_to_joint_origin_transform)) {
+      std::ostringstream msg;
+      msg << where << ": <origin> must be finite with xyz within +-" << kMaxUrdfLength << " m";
+      throw fail(msg.str());
     }
     pending = pending * to_isometry(j->parent_to_joint_origin_transform);
     if (j->mimic) throw fail(where + ": mimic joints are not supported");
@@ -201,14 +224,13 @@ std::unique_ptr<SpatialChain> parse_urdf(std::string_view xml, const std::string
 }
 
 std::unique_ptr<SpatialChain> load_urdf(const std::string& path, const UrdfOptions& options) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw std::invalid_argument(path + ": cannot open URDF file (" + std::strerror(errno) + ")");
+  std::string text;
+  try {
+    text = read_input_file(path, kMaxUrdfBytes, "a URDF file");
+  } catch (const FileError& e) {
+    throw std::invalid_argument(one_line(e.what()));
   }
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw std::invalid_argument(path + ": cannot read URDF file");
-  return parse_urdf(text.str(), path, options);
+  return parse_urdf(text, path, options);
 }
 
 }  // namespace innik

@@ -23,7 +23,13 @@ struct PoseTarget {
 // likely typo.
 inline constexpr double kQuaternionNormTolerance = 1e-3;
 
-// values: 3 or 7 numbers, all finite. The quaternion is normalised when its
+// Largest |x|, |y|, |z| of a target (m): no arm reaches that far, and
+// squared errors of farther ones overflow (1e154 gave an error of inf,
+// printed as null).
+inline constexpr double kMaxTargetPosition = 1e6;
+
+// values: 3 or 7 numbers, all finite, the position within
+// kMaxTargetPosition. The quaternion is normalised when its
 // norm is within kQuaternionNormTolerance of 1 and flipped to qw >= 0.
 // Throws std::invalid_argument naming `arg` otherwise.
 PoseTarget pose_target(const Eigen::VectorXd& values, const std::string& arg = "pose");

@@ -8,13 +8,26 @@
 // branches when no tip is chosen, and a chain with no movable joint.
 #pragma once
 
+#include <cstddef>
 #include <memory>
 #include <string>
 #include <string_view>
 
+#include "innik/core/input_file.hpp"
 #include "innik/robot/spatial_chain.hpp"
 
 namespace innik {
+
+// The deepest element nesting a URDF may have: real ones nest 4 to 8 levels
+// (robot/link/visual/geometry/mesh, gazebo plugins); the check runs before
+// the XML parser, which recurses once per level (40 000 levels overflowed
+// its stack). Files are at most kMaxUrdfBytes (input_file.hpp).
+inline constexpr std::size_t kMaxUrdfDepth = 100;
+
+// The largest |value| of a joint <origin>'s xyz (metres) and of a <limit>'s
+// lower/upper (radians or metres): beyond it, products of the chain's
+// transforms and poses built from them could overflow to inf.
+inline constexpr double kMaxUrdfLength = 1e4;
 
 struct UrdfOptions {
   // Link the chain starts at; empty: the URDF's root link.
@@ -26,13 +39,16 @@ struct UrdfOptions {
   PoseWeights weights;
 };
 
-// Reads and parses the file. The chain's id() is
+// Reads and parses the file (checked first: a regular file of at most
+// kMaxUrdfBytes, see read_input_file). The chain's id() is
 // "urdf[<hash>,<base>,<tip>]:<task>", hash = FNV-1a 64 of the file's bytes
 // (16 hex digits), so a model trained on one URDF refuses another. Every
 // problem (missing or unreadable file, malformed XML, unknown link, an
-// unsupported joint, zero axis, non-finite number, lower > upper) throws
-// std::invalid_argument whose message starts with the path and names the
-// element.
+// unsupported joint, zero axis, non-finite number, an origin or limit
+// beyond kMaxUrdfLength, lower > upper, nesting deeper than kMaxUrdfDepth)
+// throws std::invalid_argument whose message starts with the path, names
+// the element and is one line (control characters and bytes that are not
+// UTF-8 escaped, see one_line).
 std::unique_ptr<SpatialChain> load_urdf(const std::string& path, const UrdfOptions& options = {});
 
 // The same from the text of a URDF; path_for_errors names it in messages.
