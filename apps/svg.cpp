@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "innik/core/one_line.hpp"
+
 namespace innik::cli {
 namespace {
 
@@ -37,7 +39,9 @@ std::string tick_label(double v) {
 
 std::string xml_escape(const std::string& text) {
   std::string out;
-  for (char c : text) {
+  // Control characters are not allowed in XML and bytes that are not UTF-8
+  // make the file unreadable: one_line writes both as visible escapes.
+  for (char c : one_line(text)) {
     switch (c) {
       case '&':
         out += "&amp;";
