@@ -56,7 +56,7 @@ class HostileInput : public ::testing::Test {
   // Every command that takes --robot, with `urdf` as its robot.
   static std::vector<std::vector<std::string>> robot_commands(const std::string& urdf) {
     return {{"solve", "--robot", urdf, "--pose", kPandaPose},
-            {"compare", "--robot", urdf, "--targets", "2"},
+            {"compare", "--robot", urdf, "--poses", "2"},
             {"bench-ik", "--robot", urdf, "--targets", "2"},
             {"data", "--robot", urdf, "--samples", "20003"},
             {"train", "--robot", urdf, "--method", "conditional", "--out", path("t.innik")},
