@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "common.hpp"
 #include "innik/eval/bench_ik.hpp"
 #include "innik/solve/model_free.hpp"
 #include "lookup_option.hpp"

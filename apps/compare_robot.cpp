@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "common.hpp"
 #include "innik/eval/bench_ik.hpp"
 #include "innik/model/model.hpp"
 #include "innik/solve/model_free.hpp"

@@ -4,6 +4,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "common.hpp"
 #include "innik/eval/radius_bands.hpp"
 
 namespace innik::cli {

@@ -8,6 +8,7 @@
 #include <vector>
 #include <nlohmann/json.hpp>
 
+#include "common.hpp"
 #include "innik/eval/restart_reference.hpp"
 #include "innik/eval/seed_samples.hpp"
 #include "innik/eval/spatial_errors.hpp"
