@@ -93,7 +93,7 @@ void print_json(const AblateArgs& a, const std::vector<Cell>& cells) {
                                     {"fit_samples", a.fit_samples},
                                     {"reference_samples", a.reference_samples},
                                     {"rows", rows}};
-  print_json(j);
+  std::cout << j.dump(2) << "\n";
 }
 
 // The Markdown table under a line on the protocol.

@@ -99,7 +99,7 @@ void run_bench(const BenchArgs& a) {
                    {"mean_ms", p.mean_ms},
                    {"measured", false}});
     }
-    print_json(j);
+    print_result_json(j);
     return;
   }
   std::printf(

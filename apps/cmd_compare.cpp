@@ -91,7 +91,7 @@ void print_json(const CompareArgs& a, const std::vector<Row>& rows, Eigen::Index
         {"median_us", "median wall time of one solve(pose, k), microseconds"},
         {"diversity", "mean pairwise wrapped joint-space distance of a pose's k solutions"},
         {"nn_diversity", "mean wrapped distance to the nearest other solution"}}}};
-  print_json(j);
+  std::cout << j.dump(2) << "\n";
 }
 
 void print_csv(const std::vector<Row>& rows) {

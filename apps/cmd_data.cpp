@@ -93,7 +93,7 @@ void run_data(const DataArgs& args) {
     };
     if (!args.robot.empty()) j["urdf"] = args.robot;
     if (!args.out.empty()) j["out"] = args.out;
-    print_json(j);
+    print_result_json(j);
     return;
   }
   std::printf("robot        %s (reach %.3g)\n", arm.id().c_str(), arm.reach());

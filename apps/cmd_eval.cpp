@@ -73,7 +73,7 @@ void print_eval_json(const EvalArgs& a, const IkModel& model, const EvalReport& 
       {"latent_mean", to_json(r.latent_mean)},
       {"latent_std", to_json(r.latent_std)},
   };
-  print_json(j);
+  print_result_json(j);
 }
 
 void run_eval(const EvalArgs& a) {

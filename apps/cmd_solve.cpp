@@ -76,7 +76,7 @@ void run_solve(const SolveArgs& a) {
                         {"rmse_unrefined", s.rmse_unrefined()},
                         {"rmse_refined", s.rmse_refined()},
                         {"seconds", s.seconds}};
-    print_json(j);
+    print_result_json(j);
     return;
   }
   std::printf("target (%s) with %s, k = %d\n", a.pose.c_str(), a.model.c_str(), a.k);

@@ -164,7 +164,8 @@ void require_expost(const IkModel& model, const std::string& option, const std::
 namespace {
 
 // The JSON pointer of the first non-finite number in j, or none.
-std::optional<std::string> non_finite_member(const nlohmann::json& j, const std::string& at) {
+template <typename Json>
+std::optional<std::string> non_finite_member(const Json& j, const std::string& at) {
   if (j.is_number_float() && !std::isfinite(j.get<double>())) return at.empty() ? "/" : at;
   if (j.is_object()) {
     for (const auto& [key, value] : j.items()) {
@@ -178,15 +179,19 @@ std::optional<std::string> non_finite_member(const nlohmann::json& j, const std:
   return std::nullopt;
 }
 
-}  // namespace
-
-void print_json(const nlohmann::json& j) {
+template <typename Json>
+void print_checked(const Json& j) {
   if (const auto member = non_finite_member(j, "")) {
     throw std::runtime_error("result " + *member +
                              " is not finite (inf or NaN); nothing printed rather than null");
   }
-  std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
+  std::cout << j.dump(2, ' ', false, Json::error_handler_t::replace) << "\n";
 }
+
+}  // namespace
+
+void print_result_json(const nlohmann::json& j) { print_checked(j); }
+void print_result_json(const nlohmann::ordered_json& j) { print_checked(j); }
 
 nlohmann::json to_json(const Eigen::VectorXd& v) {
   return std::vector<double>(v.data(), v.data() + v.size());

@@ -95,10 +95,12 @@ void require_expost(const IkModel& model, const std::string& option, const std::
 // JSON helpers.
 nlohmann::json to_json(const Eigen::VectorXd& v);
 
-// Prints `j` (indented, one document) on stdout. Throws std::runtime_error
+// Prints `j` (indented, one document) on stdout: the JSON of solve, data,
+// eval and bench-ik. Throws std::runtime_error
 // naming the first member that holds NaN or an infinity (which JSON would
 // print as null, a silent wrong result) before anything is printed; text
 // that is not UTF-8 is printed with U+FFFD in place of its bad bytes.
-void print_json(const nlohmann::json& j);
+void print_result_json(const nlohmann::json& j);
+void print_result_json(const nlohmann::ordered_json& j);
 
 }  // namespace innik::cli

@@ -5,7 +5,6 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "common.hpp"
 #include "innik/eval/bench_ik.hpp"
 #include "innik/model/model.hpp"
 #include "innik/solve/model_free.hpp"
@@ -77,7 +76,7 @@ void run_compare_robot(const CompareRobotArgs& a) {
       }
       if (model && i + 1 == locals.size()) j.back()["memory_bytes"] = model_bytes(*model);
     }
-    print_json(j);
+    std::cout << j.dump(2) << "\n";
     return;
   }
   std::printf(

@@ -53,11 +53,11 @@ void print_radius_bands(const std::shared_ptr<const IkModel>& model, const Datas
                                                         &support, a.support_min_count);
   const RadiusBandReport even = radius_band_errors(solver, uniform, a.samples_per_pose);
   if (a.json) {
-    print_json(nlohmann::json{{"method", model->method()},
-                              {"temperature", a.temperature},
-                              {"samples_per_pose", a.samples_per_pose},
-                              {"paper_protocol", report_json(paper)},
-                              {"uniform_workspace", report_json(even)}});
+    print_result_json(nlohmann::json{{"method", model->method()},
+                                     {"temperature", a.temperature},
+                                     {"samples_per_pose", a.samples_per_pose},
+                                     {"paper_protocol", report_json(paper)},
+                                     {"uniform_workspace", report_json(even)}});
     return;
   }
   std::printf(

@@ -103,23 +103,24 @@ void print_spatial_eval(const std::shared_ptr<const IkModel>& model, const Datas
   const double ms_per_solution = total ? 1e3 * seconds / double(total) : 0.0;
   const SpatialMmd mmd = spatial_mmd(*model, poses, seed_rows, refined_rows, k, a);
   if (a.json) {
-    print_json(nlohmann::json{{"method", model->method()},
-                              {"robot", model->robot().id()},
-                              {"temperature", a.temperature},
-                              {"test_poses", P},
-                              {"samples_per_pose", a.samples_per_pose},
-                              {"unrefined_position_mm", summary_json(seeds.position, 1e3)},
-                              {"unrefined_rotation_deg", summary_json(seeds.rotation, kDegrees)},
-                              {"unrefined_within_limits", seeds.within_limits},
-                              {"refined_success", success},
-                              {"refined_ms_per_solution", ms_per_solution},
-                              {"posterior_mmd",
-                               {{"poses", mmd.poses},
-                                {"reference_solutions", a.reference_solutions},
-                                {"mean_reference_size", mmd.mean_reference},
-                                {"unrefined", mmd_json(mmd.seeds)},
-                                {"refined", mmd_json(mmd.refined)},
-                                {"restart_floor", mmd_json(mmd.floor)}}}});
+    print_result_json(
+        nlohmann::json{{"method", model->method()},
+                       {"robot", model->robot().id()},
+                       {"temperature", a.temperature},
+                       {"test_poses", P},
+                       {"samples_per_pose", a.samples_per_pose},
+                       {"unrefined_position_mm", summary_json(seeds.position, 1e3)},
+                       {"unrefined_rotation_deg", summary_json(seeds.rotation, kDegrees)},
+                       {"unrefined_within_limits", seeds.within_limits},
+                       {"refined_success", success},
+                       {"refined_ms_per_solution", ms_per_solution},
+                       {"posterior_mmd",
+                        {{"poses", mmd.poses},
+                         {"reference_solutions", a.reference_solutions},
+                         {"mean_reference_size", mmd.mean_reference},
+                         {"unrefined", mmd_json(mmd.seeds)},
+                         {"refined", mmd_json(mmd.refined)},
+                         {"restart_floor", mmd_json(mmd.floor)}}}});
     return;
   }
   std::printf("model        %s on %s, temperature %g\n", model->method().c_str(),

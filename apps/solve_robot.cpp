@@ -150,7 +150,7 @@ void run_solve_robot(const SolveRobotArgs& a) {
                         {"solutions", rows},
                         {"converged", s.num_converged()},
                         {"seconds", s.seconds}};
-    print_json(j);
+    print_result_json(j);
     return;
   }
   std::printf("target (%s) on %s with %s, k = %d\n", a.pose.c_str(), a.robot.urdf.c_str(),
