@@ -166,7 +166,7 @@ namespace {
 // The JSON pointer of the first non-finite number in j, or none.
 template <typename Json>
 std::optional<std::string> non_finite_member(const Json& j, const std::string& at) {
-  if (j.is_number_float() && !std::isfinite(j.get<double>())) return at.empty() ? "/" : at;
+  if (j.is_number_float() && !std::isfinite(j.template get<double>())) return at.empty() ? "/" : at;
   if (j.is_object()) {
     for (const auto& [key, value] : j.items()) {
       if (auto found = non_finite_member(value, at + "/" + key)) return found;
