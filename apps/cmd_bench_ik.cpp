@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "common.hpp"
 #include "innik/eval/bench_ik.hpp"
 #include "innik/eval/near_bench.hpp"
 #include "innik/solve/model_free.hpp"
@@ -134,7 +135,7 @@ void run_bench(const BenchArgs& a) {
                    {"mean_ms", p.mean_ms},
                    {"measured", false}});
     }
-    std::cout << j.dump(2) << "\n";
+    print_result_json(j);
     return;
   }
   std::printf(

@@ -74,7 +74,7 @@ void run_solve(const SolveArgs& a, const std::shared_ptr<const IkModel>& model) 
                         {"rmse_unrefined", s.rmse_unrefined()},
                         {"rmse_refined", s.rmse_refined()},
                         {"seconds", s.seconds}};
-    std::cout << j.dump(2) << "\n";
+    print_result_json(j);
     return;
   }
   std::printf("target (%s) with %s, k = %d\n", a.pose.c_str(), a.model.c_str(), a.k);

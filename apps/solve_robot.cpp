@@ -187,7 +187,7 @@ void run_solve_robot(const SolveRobotArgs& a) {
                         {"starts", s.summary.starts},
                         {"seconds", s.seconds}};
     if (near) j["near"] = to_json(q_near);
-    std::cout << j.dump(2) << "\n";
+    print_result_json(j);
     return;
   }
   std::printf("target (%s) on %s with %s, k = %d\n", a.pose.c_str(), a.robot.urdf.c_str(),
