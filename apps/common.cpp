@@ -130,8 +130,10 @@ void check_output_path(const std::string& option, const std::string& path,
   }
   std::vector<NamedPath> inputs = given_inputs;
   for (const NamedPath& input : recorded_inputs()) {
-    // --data-cache is an input and an output of itself.
-    if (input.first != option) inputs.push_back(input);
+    // --data-cache is an input and an output of itself, and a resumed run
+    // goes on writing the checkpoint it resumed from (read whole first).
+    const bool continues = option == "--checkpoint" && input.first == "--resume";
+    if (input.first != option && !continues) inputs.push_back(input);
   }
   for (const auto& [input_option, input] : inputs) {
     if (!input.empty() && same_file(path, input)) {

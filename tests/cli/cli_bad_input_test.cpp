@@ -169,7 +169,7 @@ TEST_F(CliBadInput, DataRefusesBadUrdfs) {
     write_bytes(path(name), xml);
     return path(name);
   };
-  expect_rejected({"data", "--robot", path("none.urdf")}, "none.urdf: cannot open URDF file");
+  expect_rejected({"data", "--robot", path("none.urdf")}, "none.urdf: cannot open: No such file");
   expect_rejected({"data", "--robot", path("directory.innik")}, "directory.innik");
   write_bytes(path("broken.urdf"), "<robot name='x'><link name='a'>");
   expect_rejected({"data", "--robot", path("broken.urdf")}, "broken.urdf: not a valid URDF");

@@ -15,6 +15,7 @@
 #include "cli_process.hpp"
 #include "core/atomic_file.hpp"
 #include "core/safetensors.hpp"
+#include "innik/core/input_file.hpp"
 
 namespace innik {
 namespace {
@@ -115,7 +116,7 @@ TEST(ModelRobotCli, AnOldFileNeedsRobotUntilEmbedRobotRewritesIt) {
   EXPECT_EQ(solutions(alone), want);
   // Only the two keys were added: the tensors are the same bytes.
   const detail::TensorFile back = detail::load_safetensors(rewritten);
-  EXPECT_EQ(back.metadata.at("urdf"), detail::read_whole_file(kPanda));
+  EXPECT_EQ(back.metadata.at("urdf"), read_input_file(kPanda, kMaxUrdfBytes, "a URDF file"));
   ASSERT_EQ(back.tensors.size(), file.tensors.size());
   for (const auto& [name, tensor] : file.tensors) {
     EXPECT_EQ(back.tensors.at(name).bytes, tensor.bytes) << name;
