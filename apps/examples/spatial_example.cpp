@@ -28,10 +28,8 @@ int main(int argc, char** argv) try {
   std::cout << "nearest: " << near.solutions.front().joints.transpose() << "  (largest joint move "
             << (near.solutions.front().joints - q_now).cwiseAbs().maxCoeff() << " rad)\n";
 
-  // --- a learned model seeds the same loop (the model file carries no
-  //     URDF when written before innik 0.x: give the robot then) ---
-  auto model =
-      std::make_shared<const innik::IkModel>(innik::load_model(model_path, solver.shared_robot()));
+  // --- a learned model seeds the same loop (the file carries its robot) ---
+  auto model = std::make_shared<const innik::IkModel>(innik::load_model(model_path));
   const innik::Solver learned(model);
   const innik::Solutions m = learned.solve(pose, 5);
   std::cout << learned.name() << ": " << m.num_converged() << " solutions, seeds' unrefined RMSE "
