@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "innik/solve/solutions.hpp"
+
 namespace innik::cli {
 namespace {
 
@@ -62,6 +64,9 @@ constexpr OptionRange kRanges[] = {
     {"--max-seconds", 0, 2'592'000, false},     // 30 days of training
     {"--checkpoint-minutes", 0, 43'200, true},  // 30 days
     {"--temperature", 0, 100, true},            // z ~ N(0, t^2 I), float
+    // Solutions per pose in every command (kMaxSolutions of solutions.hpp;
+    // compare's metrics take at most kMaxMetricSolutions on top).
+    {"-k", 1, kMaxSolutions, false},
 };
 
 std::string range_text(const OptionRange& r) {

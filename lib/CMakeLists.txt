@@ -4,6 +4,7 @@ add_library(innik
   src/core/json_text.cpp
   src/core/one_line.cpp
   src/core/parallel.cpp
+  src/core/quantile.cpp
   src/core/thread_pool.cpp
   src/core/safetensors.cpp
   src/core/version.cpp

@@ -374,7 +374,7 @@ TEST_F(PlotTest, BadInputIsOneLineAndExitStatus2) {
   EXPECT_NE(innik(cases[0]).err.find("unknown kind 'histogram' (expected solutions, training or "
                                      "latents)"),
             std::string::npos);
-  EXPECT_NE(innik(cases[4]).err.find("-k: must be in 1.."), std::string::npos);
+  EXPECT_NE(innik(cases[4]).err.find("-k: '0' is not >= 1 and <= 100000"), std::string::npos);
 }
 
 }  // namespace

@@ -23,7 +23,8 @@ Eigen::VectorXd theta0() {
 
 // Target i is the tip of theta0 moved by (i+1) mm along (0.6, 0, 0.8) and
 // turned by (i+1)·0.01 rad about a fixed axis: errors 1..20 mm and
-// 0.01..0.20 rad, whose mean, median and p95 (nearest rank) are known.
+// 0.01..0.20 rad, whose mean, median and p95 are known (interpolated at
+// positions 9.5 and 18.05 of the 20 sorted values: core/quantile.hpp).
 TEST(SpatialErrors, PositionAndRotationAreTheHandWorkedOffsets) {
   const auto robot = panda();
   const Eigen::Isometry3d T = robot->tip_pose(theta0());
@@ -40,11 +41,11 @@ TEST(SpatialErrors, PositionAndRotationAreTheHandWorkedOffsets) {
   const SpatialErrorStats s = spatial_error_stats(*robot, thetas, targets);
   EXPECT_EQ(s.count, N);
   EXPECT_NEAR(s.position.mean, 10.5e-3, 1e-12);
-  EXPECT_NEAR(s.position.median, 10e-3, 1e-12);
-  EXPECT_NEAR(s.position.p95, 19e-3, 1e-12);
+  EXPECT_NEAR(s.position.median, 10.5e-3, 1e-12);
+  EXPECT_NEAR(s.position.p95, 19.05e-3, 1e-12);
   EXPECT_NEAR(s.rotation.mean, 0.105, 1e-7);
-  EXPECT_NEAR(s.rotation.median, 0.10, 1e-7);
-  EXPECT_NEAR(s.rotation.p95, 0.19, 1e-7);
+  EXPECT_NEAR(s.rotation.median, 0.105, 1e-7);
+  EXPECT_NEAR(s.rotation.p95, 0.1905, 1e-7);
   EXPECT_EQ(s.within_limits, 1.0);
 }
 

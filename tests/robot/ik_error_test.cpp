@@ -74,7 +74,7 @@ TEST(IkErrorStats, SpatialArmPoseValues) {
   targets(1, 2) += 0.03;  // 3 cm in z
   const IkErrorStats s = ik_error_stats(*panda, thetas, targets);
   EXPECT_NEAR(s.max, 0.03, 1e-12);
-  EXPECT_NEAR(s.median, 0.03, 1e-12);  // of two rows: the upper one
+  EXPECT_NEAR(s.median, 0.015, 1e-12);  // of 0 and 0.03: halfway (core/quantile.hpp)
   EXPECT_NEAR(s.rmse, 0.03 / std::sqrt(2.0), 1e-12);
   EXPECT_NEAR(s.rmse_per_coordinate[2], 0.03 / std::sqrt(2.0), 1e-12);
   EXPECT_NEAR(s.rmse_per_coordinate[0], 0.0, 1e-15);

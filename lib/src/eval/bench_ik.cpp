@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "innik/core/quantile.hpp"
 #include "innik/core/random.hpp"
 #include "innik/core/random_streams.hpp"
 #include "innik/robot/prior.hpp"
@@ -76,9 +77,8 @@ BenchIkRow bench_ik_row(const LocalIk& local, const std::string& name,
   }
   row.success = static_cast<double>(row.solved) / row.targets;
   row.mean_ms = sum / row.targets;
-  std::sort(ms.begin(), ms.end());
-  row.median_ms = ms[ms.size() / 2];
-  row.p99_ms = ms[std::min(ms.size() - 1, static_cast<std::size_t>(0.99 * ms.size()))];
+  row.median_ms = quantile(ms, 0.5);
+  row.p99_ms = quantile(std::move(ms), 0.99);
   return row;
 }
 
@@ -133,9 +133,8 @@ DistinctRow distinct_row(const LocalIk& local, const std::string& name,
   double total = 0;
   for (double t : ms) total += t;
   row.mean_ms = total / n;
-  std::sort(ms.begin(), ms.end());
-  row.median_ms = ms[ms.size() / 2];
-  row.p99_ms = ms[std::min(ms.size() - 1, static_cast<std::size_t>(0.99 * ms.size()))];
+  row.median_ms = quantile(ms, 0.5);
+  row.p99_ms = quantile(std::move(ms), 0.99);
   return row;
 }
 

@@ -158,21 +158,6 @@ double solution_rmse(const std::vector<Solutions>& results) {
 
 // ---------------------------------------------------------------- times
 
-double quantile(std::vector<double> values, double q) {
-  if (!(q >= 0 && q <= 1)) {
-    std::ostringstream msg;
-    msg << "q: must be in [0, 1], got " << q;
-    throw std::invalid_argument(msg.str());
-  }
-  if (values.empty()) return kNaN;
-  std::sort(values.begin(), values.end());
-  const double pos = q * static_cast<double>(values.size() - 1);
-  const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
-  const std::size_t hi = std::min(lo + 1, values.size() - 1);
-  const double frac = pos - static_cast<double>(lo);
-  return values[lo] + frac * (values[hi] - values[lo]);
-}
-
 SolveTimes solve_times(const std::vector<Solutions>& results) {
   std::vector<double> per_pose, per_solution;
   per_pose.reserve(results.size());

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "innik/core/quantile.hpp"
 #include "innik/eval/seed_samples.hpp"
 
 namespace innik {
@@ -17,13 +18,8 @@ ErrorSummary summarize(std::vector<double> v) {
   double sum = 0;
   for (const double x : v) sum += x;
   s.mean = sum / static_cast<double>(v.size());
-  std::sort(v.begin(), v.end());
-  const auto at = [&](double q) {
-    const auto i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) - 1;
-    return v[std::min(i, v.size() - 1)];
-  };
-  s.median = at(0.5);
-  s.p95 = at(0.95);
+  s.median = quantile(v, 0.5);
+  s.p95 = quantile(std::move(v), 0.95);
   return s;
 }
 

@@ -6,18 +6,9 @@
 #include <string>
 #include <vector>
 
+#include "innik/core/quantile.hpp"
+
 namespace innik {
-namespace {
-
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return -1;
-  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5));
-  std::nth_element(v.begin(), v.begin() + k, v.end());
-  return v[k];
-}
-
-}  // namespace
-
 IkErrorStats ik_error_stats(const Robot& robot, const RowMatrixXd& thetas,
                             const RowMatrixXd& targets) {
   const int m = robot.pose_dim();
@@ -44,8 +35,8 @@ IkErrorStats ik_error_stats(const Robot& robot, const RowMatrixXd& thetas,
   s.rmse = std::sqrt(sq.sum() / double(s.count));
   s.rmse_coordinate = s.rmse / std::sqrt(double(m));
   s.max = *std::max_element(err.begin(), err.end());
-  s.median = quantile(err, 0.5);
-  s.p95 = quantile(std::move(err), 0.95);
+  s.median = err.empty() ? -1 : quantile(err, 0.5);
+  s.p95 = err.empty() ? -1 : quantile(std::move(err), 0.95);
   return s;
 }
 

@@ -18,6 +18,8 @@
 
 #include <Eigen/Core>
 
+#include "innik/core/quantile.hpp"
+
 #include "innik/density/mmd.hpp"
 #include "innik/robot/kinematics.hpp"
 #include "innik/robot/prior.hpp"
@@ -69,12 +71,6 @@ SuccessRate success_rate(const std::vector<Solutions>& results, double threshold
 double solution_rmse(const std::vector<Solutions>& results);
 
 // ---------------------------------------------------------------- times
-
-// The q-quantile (0 <= q <= 1) of values by linear interpolation between
-// order statistics (position q·(n − 1) of the sorted values; "type 7" of
-// Hyndman & Fan). NaN for no values. Throws std::invalid_argument naming "q"
-// outside [0, 1].
-double quantile(std::vector<double> values, double q);
 
 struct TimeStats {
   std::int64_t count = 0;  // timings (negative seconds, i.e. unset, are skipped)
