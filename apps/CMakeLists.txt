@@ -26,6 +26,7 @@ add_executable(innik_cli
   cmd_bench_ik.cpp
   robot_option.cpp
   solve_robot.cpp
+  solution_json.cpp
   plot_spatial.cpp
   compare_robot.cpp
   lookup_option.cpp

@@ -10,6 +10,7 @@
 #include "innik/eval/spatial_errors.hpp"
 #include "innik/solve/solver.hpp"
 #include "lookup_option.hpp"
+#include "solution_json.hpp"
 #include "solve_robot.hpp"
 
 namespace innik::cli {
@@ -48,32 +49,14 @@ void run_solve(const SolveArgs& a, const std::shared_ptr<const IkModel>& model) 
   }
   if (a.json) {
     nlohmann::json rows = nlohmann::json::array();
-    const JointPrior* limits = model->prior().has_limits() ? &model->prior() : nullptr;
-    for (const Solution& x : s.solutions) {
-      rows.push_back({{"seed", to_json(x.seed)},
-                      {"seed_error", x.seed_error},
-                      {"joints", to_json(x.joints)},
-                      {"error", x.error},
-                      {"converged", x.converged},
-                      {"iterations", x.iterations},
-                      {"seconds", x.seconds}});
-      if (spatial) {
-        // Position (m) and rotation (rad) errors apart, and the limits check.
-        const SpatialErrorStats e =
-            spatial_error_stats(*chain, x.joints.transpose(), pose.transpose(), limits);
-        rows.back()["position_error"] = e.position.mean;
-        if (e.rotation.mean >= 0) rows.back()["rotation_error"] = e.rotation.mean;
-        rows.back()["within_limits"] = e.within_limits == 1.0;
-      }
-    }
+    for (const Solution& x : s.solutions) rows.push_back(solution_json(x, model->robot(), pose));
     nlohmann::json j = {{"model", a.model},
                         {"pose", to_json(pose)},
                         {"k", a.k},
                         {"solutions", rows},
-                        {"converged", s.num_converged()},
                         {"rmse_unrefined", s.rmse_unrefined()},
-                        {"rmse_refined", s.rmse_refined()},
-                        {"seconds", s.seconds}};
+                        {"rmse_refined", s.rmse_refined()}};
+    j.update(solve_summary_json(s));
     print_result_json(j);
     return;
   }

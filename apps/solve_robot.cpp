@@ -11,6 +11,7 @@
 #include "innik/robot/pose_target.hpp"
 #include "innik/solve/model_free.hpp"
 #include "innik/solve/robot_solver.hpp"
+#include "solution_json.hpp"
 
 namespace innik::cli {
 
@@ -159,33 +160,16 @@ void run_solve_robot(const SolveRobotArgs& a) {
                                     : solve_with_restarts(*local, target, restart_options(a));
   nlohmann::json rows = nlohmann::json::array();
   for (const Solution& x : s.solutions) {
-    double p = 0, r = 0;
-    split_pose_error(*robot, x.joints.data(), target.data(), &p, &r);
-    rows.push_back({{"joints", to_json(x.joints)},
-                    {"seed", to_json(x.seed)},
-                    {"position_error", p},
-                    {"rotation_error", r},
-                    {"error", x.error},
-                    {"within_limits", within_robot_limits(*robot, x.joints.data())},
-                    {"converged", x.converged},
-                    {"termination", refine_termination_name(x.termination)},
-                    {"iterations", x.iterations},
-                    {"seconds", x.seconds}});
+    rows.push_back(solution_json(x, *robot, target));
     if (near) rows.back()["distance_to_near"] = (x.joints - q_near).norm();
   }
   if (a.json) {
-    nlohmann::json j = {{"robot", a.robot.urdf},
-                        {"chain", robot->id()},
-                        {"solver", a.solver},
-                        {"local_method", near ? a.solver : local->name()},
-                        {"pose", to_json(target)},
-                        {"k", a.k},
-                        {"tolerance", a.tolerance},
-                        {"solutions", rows},
-                        {"converged", s.num_converged()},
-                        {"termination", solve_termination_name(s.summary.termination)},
-                        {"starts", s.summary.starts},
-                        {"seconds", s.seconds}};
+    nlohmann::json j = {
+        {"robot", a.robot.urdf},    {"chain", robot->id()},
+        {"solver", a.solver},       {"local_method", near ? a.solver : local->name()},
+        {"pose", to_json(target)},  {"k", a.k},
+        {"tolerance", a.tolerance}, {"solutions", rows}};
+    j.update(solve_summary_json(s));
     if (near) j["near"] = to_json(q_near);
     print_result_json(j);
     return;
@@ -201,7 +185,7 @@ void run_solve_robot(const SolveRobotArgs& a) {
       joints += buf;
     }
     std::printf("%3zu  %-60s pos %.2e m  rot %.2e rad  %s%s\n", i + 1, joints.c_str(),
-                x["position_error"].get<double>(), x["rotation_error"].get<double>(),
+                x["position_error"].get<double>(), x.value("rotation_error", 0.0),
                 x["converged"].get<bool>() ? "converged" : "NOT converged",
                 x["within_limits"].get<bool>() ? "" : " (outside limits)");
   }
