@@ -36,6 +36,15 @@ Eigen::VectorXd random_pose(const Robot& robot, Rng& rng, Eigen::VectorXd* q = n
   return robot.forward(theta);
 }
 
+// A count of starts, no clock: results that do not depend on the load of a
+// shared machine (the 5 ms default cap ran out under ctest -j2).
+SolverOptions budget() {
+  SolverOptions o;
+  o.time_cap = 0;
+  o.max_starts = 500;
+  return o;
+}
+
 // Each solution checked against the forward kinematics on its own.
 void expect_exact(const Robot& robot, const Solutions& s, double tolerance) {
   for (const Solution& x : s.solutions) {
@@ -51,7 +60,7 @@ void expect_exact(const Robot& robot, const Solutions& s, double tolerance) {
 }
 
 TEST(Solver, PandaGivesKDistinctExactSolutionsWithinLimits) {
-  const Solver solver(panda());
+  const Solver solver(panda(), budget());
   Rng rng(11);
   for (int t = 0; t < 5; ++t) {
     const Solutions s = solver.solve(random_pose(*panda(), rng), 5);
@@ -122,7 +131,7 @@ TEST(Solver, BatchEqualsOneByOneOnTwoThreads) {
 
 // A robot's control loop: the target moved a little from where the arm is.
 TEST(Solver, SolveNearReturnsTheSolutionClosestToTheCurrentConfiguration) {
-  const Solver solver(panda());
+  const Solver solver(panda(), budget());
   Rng rng(21);
   const Eigen::VectorXd lo = panda()->lower_limits(), hi = panda()->upper_limits();
   int close = 0;
@@ -177,7 +186,7 @@ TEST(Solver, TargetBeyondReachIsNoErrorAndStopsAtOnce) {
 }
 
 TEST(Solver, PlanarArmWithRandomStarts) {
-  const Solver solver(std::make_shared<PlanarChain>(paper_arm(4)));
+  const Solver solver(std::make_shared<PlanarChain>(paper_arm(4)), budget());
   const Solutions s = solver.solve(Eigen::Vector2d(1.5, 0.8), 5);
   ASSERT_EQ(s.size(), 5);
   for (const Solution& x : s.solutions) {

@@ -243,9 +243,17 @@ TEST_F(SolverTest, BadInputNamesTheArgument) {
   expect_invalid([&] { IkSolver(model_, paper_arm(5)); }, "model");
   expect_invalid([&] { IkSolver(model_, PlanarChain({0.5, 0.5, 0.5, 0.9})); }, "model");
   expect_invalid([&] { IkSolver(nullptr); }, "model");
+  // Beyond the float network's range the seeds were NaN (1e39), now refused.
+  expect_invalid([&] { solver.solve(Eigen::Vector2d(1e39, 0), 3); }, "pose[0]");
+  expect_invalid([&] { solver.solve(Eigen::Vector2d(0, -2e6), 3); }, "pose[1]");
   SolveOptions bad;
   bad.refine.tolerance = -1;
   EXPECT_THROW(IkSolver(model_, bad), std::invalid_argument);
+  SolveOptions hot;
+  hot.temperature = 1e300;
+  expect_invalid([&] { IkSolver(model_, hot); }, "temperature");
+  hot.temperature = kMaxTemperature;
+  EXPECT_NO_THROW(IkSolver(model_, hot));
   EXPECT_NO_THROW(IkSolver(model_, paper_arm(4)));
 }
 

@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "innik/robot/pose_target.hpp"
+
 namespace innik::detail {
 
 void check_pose(const Eigen::VectorXd& pose, Eigen::Index pose_dim) {
@@ -16,6 +18,13 @@ void check_pose(const Eigen::VectorXd& pose, Eigen::Index pose_dim) {
     if (!std::isfinite(pose[i])) {
       std::ostringstream msg;
       msg << "pose[" << i << "]: must be finite, got " << pose[i];
+      throw std::invalid_argument(msg.str());
+    }
+    // As pose_target.hpp bounds a spatial target: farther is a unit
+    // mistake, and the float network would overflow on it (1e39 gave NaN).
+    if (std::abs(pose[i]) > kMaxTargetPosition) {
+      std::ostringstream msg;
+      msg << "pose[" << i << "]: must be within +-" << kMaxTargetPosition << ", got " << pose[i];
       throw std::invalid_argument(msg.str());
     }
   }

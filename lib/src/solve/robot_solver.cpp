@@ -11,6 +11,7 @@
 #include "innik/solve/lookup_ik.hpp"
 #include "innik/solve/model_free.hpp"
 #include "innik/solve/model_seeded_ik.hpp"
+#include "innik/solve/solver.hpp"
 #include "solve/checks.hpp"
 
 namespace innik {
@@ -119,8 +120,8 @@ bool SolverOptions::is_valid(std::string* why) const {
     msg << "lookup_rows: must be >= 0 (0: no table), got " << lookup_rows;
   } else if (starts_per_k < 1) {
     msg << "starts_per_k: must be >= 1, got " << starts_per_k;
-  } else if (!positive(temperature)) {
-    msg << "temperature: must be finite and > 0, got " << temperature;
+  } else if (!(temperature > 0 && temperature <= kMaxTemperature)) {
+    msg << "temperature: must be > 0 and <= " << kMaxTemperature << ", got " << temperature;
   } else {
     return true;
   }

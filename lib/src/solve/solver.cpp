@@ -28,8 +28,10 @@ double seconds_since(Clock::time_point t0) {
 }  // namespace
 
 bool SolveOptions::is_valid(std::string* why) const {
-  if (!(temperature > 0) || !std::isfinite(temperature)) {
-    if (why) *why = "temperature: must be finite and > 0, got " + std::to_string(temperature);
+  if (!(temperature > 0 && temperature <= kMaxTemperature)) {
+    std::ostringstream msg;
+    msg << "temperature: must be > 0 and <= " << kMaxTemperature << ", got " << temperature;
+    if (why) *why = msg.str();
     return false;
   }
   return refine.is_valid(why);

@@ -17,12 +17,16 @@
 
 namespace innik {
 
+// Largest latent temperature a solver takes: the network runs in float, and
+// z ~ N(0, τ²I) beyond this overflows it (1e300 gave NaN joints).
+inline constexpr double kMaxTemperature = 100;
+
 struct SolveOptions {
   bool refine_seeds = true;  // false: the INN alone (solutions = seeds)
   RefineOptions refine;      // tolerance, iterations, backend, seed pull
   std::uint64_t seed = 0;    // latent draws; with the pose it fixes the result
   // Conditional models: latents z ~ N(0, τ²I) (IKFlow: τ < 1 trades
-  // diversity for accuracy). Ex-post models ignore it.
+  // diversity for accuracy), in (0, kMaxTemperature]. Ex-post models ignore it.
   double temperature = 1.0;
   bool is_valid(std::string* why) const;
 };
