@@ -249,6 +249,18 @@ void add_compare_command(CLI::App& app) {
     const std::shared_ptr<const IkModel> model =
         a->model.empty() ? nullptr : load_model_option(a->model, r->robot);
     if (model && !spatial_chain_of(*model)) return run_compare(*a, model);
+    // The planar protocol's settings mean nothing on a URDF arm: refused, not
+    // ignored (its reference is many restarts: eval/restart_reference.hpp).
+    for (const char* planar_only : {"--radius", "--reference-samples", "--csv"}) {
+      if (cmd->count(planar_only)) {
+        throw std::invalid_argument(
+            std::string(planar_only) +
+            ": only for a planar model (compare --robot has no such setting)");
+      }
+    }
+    if (!model && cmd->count("--temperature")) {
+      throw std::invalid_argument("--temperature: only with a conditional --model (its latents)");
+    }
     r->model = a->model;  // a learned model of that robot: one more row
     r->temperature = a->temperature;
     if (cmd->count("--poses")) r->targets = static_cast<int>(a->poses);

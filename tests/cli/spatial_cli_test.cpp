@@ -269,4 +269,67 @@ TEST(SpatialCliBadInput, RejectedWithOneLine) {
 }
 
 }  // namespace
+// fk prints the pose as --pose reads it; solve --near starts there and
+// returns the configuration itself first (it is an exact solution).
+TEST(FkCli, PoseRoundTripsThroughSolveNear) {
+  const std::string q = "0.3,-0.4,0.2,-2.0,0.1,1.6,0.5";
+  const Outcome fk = run_innik({"fk", "--robot", kPanda, "--joints", q});
+  ASSERT_EQ(fk.status, 0) << fk.err;
+  const std::string pose = fk.out.substr(0, fk.out.find('\n'));
+  const auto robot = load_urdf(kPanda);
+  const Eigen::VectorXd theta =
+      (Eigen::VectorXd(7) << 0.3, -0.4, 0.2, -2.0, 0.1, 1.6, 0.5).finished();
+  const Eigen::VectorXd expected = robot->forward(theta);
+  std::vector<double> printed;
+  std::size_t at = 0;
+  while (at <= pose.size()) {
+    const std::size_t comma = std::min(pose.find(',', at), pose.size());
+    printed.push_back(std::stod(pose.substr(at, comma - at)));
+    at = comma + 1;
+  }
+  ASSERT_EQ(printed.size(), 7u);
+  for (int i = 0; i < 7; ++i) EXPECT_EQ(printed[i], expected[i]) << i;  // %.17g: exact
+
+  const Outcome near = run_innik({"solve", "--robot", kPanda, "--pose", pose, "--near", q, "-k",
+                                  "3", "--time-cap-ms", "200", "--json"});
+  ASSERT_EQ(near.status, 0) << near.err;
+  const auto j = nlohmann::json::parse(near.out);
+  ASSERT_GE(j["solutions"].size(), 1u);
+  const std::vector<double> first = j["solutions"][0]["joints"].get<std::vector<double>>();
+  for (int i = 0; i < 7; ++i) EXPECT_NEAR(first[i], theta[i], 1e-6) << i;
+  double last = -1;
+  for (const auto& x : j["solutions"]) {
+    EXPECT_TRUE(x["converged"].get<bool>());
+    EXPECT_GE(x["distance_to_near"].get<double>(), last);  // nearest first
+    last = x["distance_to_near"].get<double>();
+  }
+  EXPECT_EQ(j["termination"], "found-k");
+  expect_rejected({"fk", "--robot", kPanda, "--joints", "0,0,0"}, "--joints");
+  expect_rejected({"fk", "--robot", kPanda, "--joints", "0,0,0,nan,0,0,0"}, "--joints");
+  expect_rejected({"solve", "--robot", kPanda, "--pose", pose, "--near", "1,2"}, "--near");
+  expect_rejected({"solve", "--robot", kPanda, "--pose", pose, "--near", q, "--backend", "ceres"},
+                  "--backend");
+}
+
+TEST(BenchIkCli, NearProtocolFindsTheNearbySolution) {
+  const Outcome r =
+      run_innik({"bench-ik", "--robot", kPanda, "--near", "0.1", "--targets", "300", "--json"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["targets"], 300);
+  EXPECT_GE(j["share_near"].get<double>(), 0.99);
+  EXPECT_GE(j["converged"].get<int>(), 297);
+  expect_rejected({"bench-ik", "--robot", kPanda, "--near", "0.1", "--solvers", "newton"},
+                  "--near");
+}
+
+TEST(CompareRobotCli, PlanarSettingsAreRefused) {
+  for (const char* option : {"--radius", "--reference-samples"}) {
+    expect_rejected({"compare", "--robot", kPanda, option, "5000", "--poses", "2"}, option);
+  }
+  expect_rejected({"compare", "--robot", kPanda, "--csv", "--poses", "2"}, "--csv");
+  expect_rejected({"compare", "--robot", kPanda, "--temperature", "0.5", "--poses", "2"},
+                  "--temperature");
+}
+
 }  // namespace innik
