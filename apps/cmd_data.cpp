@@ -17,9 +17,8 @@ namespace {
 
 struct DataArgs {
   int dof = 4;
-  std::string robot, base, tip;  // a URDF file and its chain
-  std::string prior;             // "uniform" or "gaussian"; empty: the robot's default
-  bool position_only = false;
+  RobotArgs robot;    // a URDF file and its chain (--robot, --base, --tip, --position-only)
+  std::string prior;  // "uniform" or "gaussian"; empty: the robot's default
   std::int64_t samples = std::int64_t{1} << 20;
   std::uint64_t seed = 0;
   int threads = 0;
@@ -42,13 +41,12 @@ std::vector<std::string> pose_names(const Robot& robot) {
 
 void run_data(const DataArgs& args) {
   if (!args.out.empty()) check_output_path("--out", args.out);
-  const std::shared_ptr<const Robot> robot =
-      load_robot_or_paper_arm({args.robot, args.base, args.tip, args.position_only}, args.dof);
+  const std::shared_ptr<const Robot> robot = load_robot_or_paper_arm(args.robot, args.dof);
   const Robot& arm = *robot;
   const int dof = arm.dof();
   check_memory("--samples " + std::to_string(args.samples),
                dataset_bytes(args.samples, dof, arm.pose_dim()));
-  const JointPrior prior = robot_prior(args.prior, arm, !args.robot.empty());
+  const JointPrior prior = robot_prior(args.prior, arm, !args.robot.urdf.empty());
   DatasetOptions options;
   options.samples = args.samples;
   options.seed = args.seed;
@@ -91,13 +89,14 @@ void run_data(const DataArgs& args) {
         {"mean_radius", radius.mean()},
         {"max_radius", radius.maxCoeff()},
     };
-    if (!args.robot.empty()) j["urdf"] = args.robot;
+    if (!args.robot.urdf.empty()) j["urdf"] = args.robot.urdf;
     if (!args.out.empty()) j["out"] = args.out;
     print_result_json(j);
     return;
   }
   std::printf("robot        %s (reach %.3g)\n", arm.id().c_str(), arm.reach());
-  if (!args.robot.empty()) std::printf("urdf         %s (%d joints)\n", args.robot.c_str(), dof);
+  if (!args.robot.urdf.empty())
+    std::printf("urdf         %s (%d joints)\n", args.robot.urdf.c_str(), dof);
   std::printf("prior        theta_j ~ %s, seed %llu\n",
               uniform              ? "U(lower_j, upper_j)"
               : prior.has_limits() ? "N(0, 0.5^2) within the limits"
@@ -132,14 +131,9 @@ void add_data_command(CLI::App& app) {
   CLI::Option* dof =
       cmd->add_option("--dof", args->dof, "Joints of the paper's planar arm (4, 5, 6; any >= 2)")
           ->check(CLI::Range(2, 64));
-  cmd->add_option("--robot", args->robot,
-                  "A URDF file: data for its serial chain instead of the paper's planar arm")
-      ->excludes(dof);
-  cmd->add_option("--base", args->base, "With --robot: the chain's base link (default: the root)");
-  cmd->add_option("--tip", args->tip,
-                  "With --robot: the chain's tip link (default: the end of the only chain)");
-  cmd->add_flag("--position-only", args->position_only,
-                "With --robot: poses are the tip's position (x, y, z) only");
+  // A URDF file: data for its serial chain instead of the paper's planar arm.
+  add_robot_options(cmd, &args->robot, false);
+  cmd->get_option("--robot")->excludes(dof);
   cmd->add_option("--prior", args->prior,
                   "Joint prior: uniform (within the limits; default with --robot) or gaussian "
                   "(the paper's N(0, 0.5^2), truncated to the limits)")
