@@ -48,7 +48,7 @@ void run_data(const DataArgs& args) {
   const int dof = arm.dof();
   check_memory("--samples " + std::to_string(args.samples),
                dataset_bytes(args.samples, dof, arm.pose_dim()));
-  const JointPrior prior = robot_prior(args.prior, arm, !args.robot.empty());
+  const JointPrior prior = robot_prior(args.prior, arm);
   DatasetOptions options;
   options.samples = args.samples;
   options.seed = args.seed;

@@ -1,5 +1,5 @@
-// innik train: train an INN on the paper's dataset, fit the ex-post density,
-// write one model file.
+// innik train: options to TrainModelOptions, progress lines, Ctrl-C, the
+// model file; train_model (the library) does the work.
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -8,53 +8,14 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "density_option.hpp"
-#include "innik/data/feature_dataset.hpp"
-#include "innik/eval/metrics.hpp"
-#include "innik/robot/feature_view.hpp"
-#include "innik/train/expost.hpp"
-#include "innik/train/train.hpp"
+#include "innik/train/recipe.hpp"
+#include "innik/train/train_model.hpp"
 #include "memory.hpp"
 #include "train_command.hpp"
 #include "train_conditional.hpp"
 
 namespace innik::cli {
 namespace {
-
-// The recipes --method names (docs/method.md explains each).
-ExPostLossWeights method_weights(const std::string& method) {
-  ExPostLossWeights w;  // the paper's literal recipe: L_s + L_r
-  if (method == "expost-literal") return w;
-  if (method == "expost") {
-    // The variant that works (docs/method.md): + reconstruction from the
-    // true pose and + inverse consistency with borrowed latents.
-    w.reconstruction = 1.0;
-    w.cycle = 1.0;
-    return w;
-  }
-  throw std::invalid_argument("--method: unknown '" + method +
-                              "' (expected expost, expost-literal, bidirectional or conditional)");
-}
-
-// --optimizer adam | nlopt:ALG | adam+nlopt:ALG.
-void set_optimizer(const std::string& spec, TrainOptions& o) {
-  if (spec == "adam") {
-    o.optimizer = TrainOptimizer::kAdam;
-    return;
-  }
-  std::string alg;
-  if (spec.rfind("nlopt:", 0) == 0) {
-    o.optimizer = TrainOptimizer::kNlopt;
-    alg = spec.substr(6);
-  } else if (spec.rfind("adam+nlopt:", 0) == 0) {
-    o.optimizer = TrainOptimizer::kAdamThenNlopt;
-    alg = spec.substr(11);
-  } else {
-    throw std::invalid_argument("--optimizer: unknown '" + spec +
-                                "' (expected adam, nlopt:ALGORITHM or adam+nlopt:ALGORITHM)");
-  }
-  o.nlopt.algorithm = nlopt_algorithm_from_name(alg);
-}
 
 std::string format_seconds(double s) {
   char buf[32];
@@ -87,20 +48,44 @@ void check_train_paths(const TrainArgs& a, const std::string& checkpoint) {
   }
 }
 
-// The training options --method and the other flags describe (no paths).
-TrainOptions train_options(const TrainArgs& a) {
-  TrainOptions o;
-  if (a.method == "conditional") {
-    // Adam's settings below; run_train_conditional takes it from there.
-  } else if (a.method == "bidirectional") {
-    o.method = TrainMethod::kBidirectional;
+// The library's field names in its refusals, as innik train's options.
+std::string as_option(const std::string& message) {
+  static const std::pair<const char*, const char*> kFlags[] = {
+      {"recipe:", "--method:"},      {"optimizer:", "--optimizer:"},
+      {"density:", "--density:"},    {"width:", "--width:"},
+      {"prior", "--prior"},          {"fresh_data:", "--fresh-data:"},
+      {"softflow:", "--softflow:"},  {"resample_cap:", "--resample-cap:"},
+      {"samples:", "--samples:"}};
+  for (const auto& [field, flag] : kFlags) {
+    const std::string f = field;
+    if (message.rfind(f, 0) == 0) return flag + message.substr(f.size());
+  }
+  return message;
+}
+
+// f(), its refusal naming the options.
+template <class F>
+auto with_option_names(F f) {
+  try {
+    return f();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(as_option(e.what()));
+  }
+}
+
+// What --method and the other flags describe (paths and stop flag aside).
+// Over 80 lines: one statement per option.
+TrainModelOptions model_options(const TrainArgs& a) {
+  TrainModelOptions m;
+  m.recipe = a.method;
+  TrainOptions& o = m.train;
+  o = recipe_train_options(a.method);
+  if (a.method == "bidirectional") {
     if (a.w_forward >= 0) o.bidirectional.w_forward = a.w_forward;
     if (a.w_mmd_latent >= 0) o.bidirectional.w_latent = a.w_mmd_latent;
     if (a.w_mmd_backward >= 0) o.bidirectional.w_backward = a.w_mmd_backward;
     if (a.w_rec >= 0) o.bidirectional.w_reconstruction = a.w_rec;
     o.mmd_ramp_steps = a.mmd_ramp;
-  } else {
-    o.weights = method_weights(a.method);
   }
   if (a.w_supervised >= 0) o.weights.supervised = a.w_supervised;
   if (a.w_latent >= 0) o.weights.latent = a.w_latent;
@@ -117,11 +102,29 @@ TrainOptions train_options(const TrainArgs& a) {
   o.adam.weight_decay = a.weight_decay;
   o.seed = a.seed;
   o.threads = a.threads;
-  set_optimizer(a.optimizer, o);
+  set_optimizer_spec(a.optimizer, o);
   o.nlopt.batch = a.nlopt_batch;
   o.nlopt.max_evaluations = a.nlopt_maxeval;
   o.nlopt_rounds = a.nlopt_rounds;
-  return o;
+  o.checkpoint_path = a.checkpoint.empty() ? a.out + ".ckpt" : a.checkpoint;
+  o.checkpoint_minutes = a.checkpoint_minutes;
+  o.resume_from = a.resume;
+  m.prior = a.prior;
+  m.samples = a.samples;
+  m.seed = a.seed;
+  m.data_cache = a.data_cache;
+  m.width = a.width;
+  m.hidden = a.hidden;
+  m.blocks = a.blocks;
+  m.hidden_layers = a.hidden_layers;
+  m.clamp = a.clamp;
+  m.density = a.density;
+  m.softflow = a.softflow;
+  m.resample = a.resample;
+  m.fresh_data = a.fresh_data;
+  m.resample_cap = a.resample_cap;
+  m.pad_std = a.pad_std;
+  return m;
 }
 
 // Stopped or failed runs end here: exit 130 after a stop, one error line
@@ -156,128 +159,66 @@ void check_finished(const TrainSummary& summary, const TrainArgs& a) {
 
 }  // namespace
 
-// Over 80 lines: one run's steps in order (robot and prior, options, data,
-// training, the ex-post density fit, the file), each a few lines.
-void run_train(const TrainArgs& a) {
-  if (a.out.empty()) throw std::invalid_argument("--out: a model file name is required");
-  const bool spatial = !a.robot.urdf.empty();
-  const std::shared_ptr<const Robot> robot = load_robot_or_paper_arm(a.robot, a.dof);
-  const JointPrior prior = robot_prior(a.prior, *robot, spatial);
-  TrainOptions o = train_options(a);
-  o.checkpoint_path = a.checkpoint.empty() ? a.out + ".ckpt" : a.checkpoint;
-  check_train_paths(a, o.checkpoint_path);
-  check_memory("--samples " + std::to_string(a.samples),
-               dataset_bytes(a.samples, robot->dof(), robot->pose_dim()));
-  o.checkpoint_minutes = a.checkpoint_minutes;
-  o.resume_from = a.resume;
-  const int total_epochs = (o.optimizer == TrainOptimizer::kNlopt ? 0 : a.epochs) +
-                           (o.optimizer == TrainOptimizer::kAdam ? 0 : a.nlopt_rounds);
-  std::string why;
-  if (!o.is_valid(&why)) throw std::invalid_argument(why);
-  const std::string density_name = !a.density.empty()            ? a.density
-                                   : a.method == "bidirectional" ? "standard-normal"
-                                                                 : "gaussian";
-  const ExPostDensitySpec density_spec = density_spec_from_cli(density_name, a.seed);
-
-  InnConfig config;
-  // The ex-post INN maps θ (padded) to [pose features, z]: a full 6-D pose
-  // of a 7-joint arm needs a wider network than the arm
-  // (robot/feature_view.hpp).
-  config.dim = a.width > 0 ? a.width : expost_width(*robot);
-  config.blocks = a.blocks;
-  config.hidden = a.hidden;
-  config.hidden_layers = a.hidden_layers;
-  config.clamp = a.clamp;
-  config.seed = a.seed;
-  if (!config.is_valid(&why)) throw std::invalid_argument(why);
-  if (a.method != "conditional" && !expost_width_fits(*robot, config.dim)) {
-    throw std::invalid_argument("--width: " + std::to_string(config.dim) + " for " +
-                                robot->id() + " (" + std::to_string(robot->dof()) + " joints, " +
-                                std::to_string(robot->pose_feature_dim()) +
-                                " pose features) leaves no latent dimension; at least " +
-                                std::to_string(expost_width(*robot)) + " fits");
-  }
-
-  DatasetOptions data_options;
-  data_options.samples = a.samples;
-  data_options.seed = a.seed;
-  data_options.validation = std::min<std::int64_t>(10000, a.samples / 10);
-  data_options.test = std::min<std::int64_t>(10000, a.samples / 10);
-  const DataSplits data = load_or_generate_dataset(a.data_cache, *robot, prior, data_options);
-  if (a.method == "conditional") {
-    return run_train_conditional(a, robot, prior, o, data,
-                                 {{"samples", data_options.samples},
-                                  {"validation", data_options.validation},
-                                  {"test", data_options.test},
-                                  {"seed", data_options.seed}});
-  }
-
-  Inn<float> inn(config);
-  // The network trains on the robot as it sees it: θ padded, the pose as
-  // its features; where neither changes anything, on the robot itself.
-  const bool padded = config.dim != robot->dof() || robot->pose_feature_dim() != robot->pose_dim();
-  const PaddedFeatureView view(robot, config.dim);
-  const Robot& seen = padded ? static_cast<const Robot&>(view) : *robot;
-  const DataSplits seen_data = padded ? feature_splits(view, data) : DataSplits{};
-  const DataSplits& train_data = padded ? seen_data : data;
-  if (!a.quiet) {
-    std::fprintf(stderr,
-                 "training %s on %s with %s: width %d, %lld parameters, %lld training samples, "
-                 "%d epochs (NLopt: one per round)\n",
-                 a.method.c_str(), robot->id().c_str(), a.optimizer.c_str(), config.dim,
-                 static_cast<long long>(inn.num_params()),
-                 static_cast<long long>(data.train.size()), total_epochs);
-  }
-  o.on_epoch = [&](const EpochReport& r) {
-    if (!a.quiet) {
-      std::fprintf(stderr,
-                   "epoch %3d/%d  loss %.5f  val %.5f  val RMSE %.4f  lr %.2e  %.0f samples/s  "
-                   "%s  ETA %s\n",
-                   r.epoch, total_epochs, r.train_loss, r.val_loss, r.val_rmse, r.lr,
-                   r.samples_per_second, format_seconds(r.seconds).c_str(),
-                   format_seconds(r.eta_seconds).c_str());
-    }
-    return true;
-  };
-  install_interrupt_handlers();
-  o.stop = &interrupted();
-  const TrainSummary summary = train(inn, seen, train_data, o);
-  restore_interrupt_handlers();  // past this point Ctrl-C ends the process
-  check_finished(summary, a);
-
-  // Step 2 (paper Sec. 3): fit the density to z = g_z(θ) over the training set.
-  ExPostFitReport fit;
-  std::shared_ptr<const LatentDensity> density =
-      fit_expost_density(density_spec, inn, train_data.train, &fit);
-  if (fit.regularized && !a.quiet) std::fprintf(stderr, "innik: %s\n", fit.message.c_str());
-  ModelProvenance provenance;
-  provenance.method = a.method;
-  provenance.dataset = DatasetRecipe{data_options.samples, data_options.validation,
-                                     data_options.test, data_options.seed};
-  provenance.recipe_json =
-      nlohmann::json{
-          {"train", nlohmann::json::parse(to_json(o))},
-          {"density", density_spec_name(density_spec)},
-          {"density_fit", density_fit_json(density_spec, fit)},
-      }
-          .dump();
-  provenance.summary_json = to_json(summary);
-  const IkModel model(robot, prior, inn, std::move(density), std::move(provenance));
-  save_model(a.out, model);
+void write_trained_model(const TrainArgs& a, const TrainedModel& trained,
+                         const std::string& checkpoint) {
+  save_model(a.out, *trained.model);
+  const TrainSummary& summary = trained.summary;
   if (summary.termination == TrainTermination::kTimeBudget) {
     // A budget-capped run can go on: keep its checkpoint.
     if (!a.quiet) {
       std::fprintf(stderr, "innik: time budget reached; continue with --resume %s\n",
-                   o.checkpoint_path.c_str());
+                   checkpoint.c_str());
     }
   } else {
-    std::remove(o.checkpoint_path.c_str());  // the model supersedes it
+    std::remove(checkpoint.c_str());  // the model supersedes it
   }
   if (a.json) {
-    std::cout << nlohmann::json::parse(model.provenance().summary_json).dump(2) << "\n";
+    std::cout << nlohmann::json::parse(trained.model->provenance().summary_json).dump(2) << "\n";
   } else if (!a.quiet) {
     std::fprintf(stderr, "%s\nwrote %s\n", summary.brief_report().c_str(), a.out.c_str());
   }
+}
+
+void run_train(const TrainArgs& a) {
+  if (a.out.empty()) throw std::invalid_argument("--out: a model file name is required");
+  const std::shared_ptr<const Robot> robot = load_robot_or_paper_arm(a.robot, a.dof);
+  TrainModelOptions m = with_option_names([&] { return model_options(a); });
+  check_train_paths(a, m.train.checkpoint_path);
+  check_memory("--samples " + std::to_string(a.samples),
+               dataset_bytes(a.samples, robot->dof(), robot->pose_dim()));
+  // Every refusal before any work.
+  const TrainPlan plan = with_option_names([&] { return plan_training(*robot, m); });
+  if (a.method == "conditional") return run_train_conditional(a, robot, std::move(m));
+
+  m.on_start = [&](const TrainPlan& p) {
+    if (!a.quiet) {
+      std::fprintf(stderr,
+                   "training %s on %s with %s: width %d, %lld parameters, %lld training samples, "
+                   "%d epochs (NLopt: one per round)\n",
+                   a.method.c_str(), robot->id().c_str(), a.optimizer.c_str(), p.width,
+                   static_cast<long long>(p.parameters),
+                   static_cast<long long>(p.training_samples), p.epochs);
+    }
+    install_interrupt_handlers();
+  };
+  m.train.stop = &interrupted();
+  const TrainedModel trained = train_model(robot, m, [&](const EpochReport& r) {
+    if (!a.quiet) {
+      std::fprintf(stderr,
+                   "epoch %3d/%d  loss %.5f  val %.5f  val RMSE %.4f  lr %.2e  %.0f samples/s  "
+                   "%s  ETA %s\n",
+                   r.epoch, plan.epochs, r.train_loss, r.val_loss, r.val_rmse, r.lr,
+                   r.samples_per_second, format_seconds(r.seconds).c_str(),
+                   format_seconds(r.eta_seconds).c_str());
+    }
+    return true;
+  });
+  restore_interrupt_handlers();  // past this point Ctrl-C ends the process
+  check_finished(trained.summary, a);
+  if (!trained.density_notice.empty() && !a.quiet) {
+    std::fprintf(stderr, "innik: %s\n", trained.density_notice.c_str());
+  }
+  write_trained_model(a, trained, m.train.checkpoint_path);
 }
 
 // Over 80 lines: innik train's option list, one statement per option.

@@ -4,39 +4,17 @@
 
 namespace innik::cli {
 
-bool is_mixture(DensityKind kind) {
-  return kind == DensityKind::kGaussianMixture || kind == DensityKind::kConditionalGaussianMixture;
-}
-
 ExPostDensitySpec density_spec_from_cli(const std::string& text, std::uint64_t seed,
                                         std::int64_t samples) {
-  ExPostDensitySpec spec;
   try {
-    spec = parse_density_spec(text);
+    return density_spec_for_fit(text, seed, samples);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("--") + e.what());
   }
-  spec.mixture.seed = seed;
-  spec.max_samples = samples >= 0 ? samples : is_mixture(spec.kind) ? kMixtureSamples : 0;
-  return spec;
 }
 
-nlohmann::json density_fit_json(const ExPostDensitySpec& spec, const ExPostFitReport& r) {
-  nlohmann::json j = {{"density", density_spec_name(spec)},
-                      {"samples", r.samples},
-                      {"regularized", r.regularized},
-                      {"message", r.message}};
-  if (is_mixture(spec.kind)) {
-    j["components"] = r.mixture.components;
-    j["component_choice"] = spec.components > 0 ? "given" : "bic";
-    j["candidate_components"] = r.mixture.candidate_components;
-    j["candidate_bic"] = r.mixture.candidate_bic;
-    j["iterations"] = r.mixture.iterations;
-    j["converged"] = r.mixture.converged;
-    j["log_likelihood"] = r.mixture.log_likelihood;
-    j["seed"] = spec.mixture.seed;
-  }
-  return j;
+nlohmann::json density_fit_json(const ExPostDensitySpec& spec, const ExPostFitReport& report) {
+  return nlohmann::json::parse(density_fit_to_json(spec, report));
 }
 
 }  // namespace innik::cli

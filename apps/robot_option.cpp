@@ -57,19 +57,12 @@ std::shared_ptr<const SpatialChain> spatial_chain_of(const IkModel& model) {
   return std::dynamic_pointer_cast<const SpatialChain>(model.shared_robot());
 }
 
-JointPrior robot_prior(const std::string& kind, const Robot& robot, bool spatial) {
-  const std::string chosen = kind.empty() ? (spatial ? "uniform" : "gaussian") : kind;
-  if (chosen == "uniform") {
-    if (!spatial) throw std::invalid_argument("--prior uniform: needs --robot (a URDF chain)");
-    return JointPrior::uniform(robot.lower_limits(), robot.upper_limits());
+JointPrior robot_prior(const std::string& kind, const Robot& robot) {
+  try {
+    return prior_for(kind, robot);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("--") + e.what());  // names the option
   }
-  if (chosen != "gaussian") {
-    throw std::invalid_argument("--prior: unknown '" + chosen + "' (expected uniform or gaussian)");
-  }
-  const int n = robot.dof();
-  if (!spatial) return JointPrior::paper(n);
-  return JointPrior(Eigen::VectorXd::Zero(n), Eigen::VectorXd::Constant(n, 0.5),
-                    robot.lower_limits(), robot.upper_limits());
 }
 
 }  // namespace innik::cli

@@ -38,9 +38,8 @@ std::shared_ptr<const IkModel> load_model_option(const std::string& path, const 
 // The model's URDF chain, or null for a planar arm.
 std::shared_ptr<const SpatialChain> spatial_chain_of(const IkModel& model);
 
-// --prior uniform|gaussian; empty: the robot's default. Planar arms: the
-// paper's N(0, 0.5²). URDF chains: uniform within the limits (IKFlow's and
-// TRAC-IK's convention), or the paper's Gaussian truncated to them.
-JointPrior robot_prior(const std::string& kind, const Robot& robot, bool spatial);
+// --prior uniform|gaussian; empty: the robot's default (prior_for), the
+// refusal naming --prior.
+JointPrior robot_prior(const std::string& kind, const Robot& robot);
 
 }  // namespace innik::cli

@@ -1,20 +1,23 @@
-// innik train --method conditional: the conditional INN (docs/conditional.md).
+// innik train's two halves: --method conditional (the conditional INN,
+// docs/conditional.md) and the model file both write.
 #pragma once
 
 #include <memory>
-#include <nlohmann/json.hpp>
+#include <string>
 
-#include "innik/data/dataset.hpp"
-#include "innik/train/train.hpp"
+#include "innik/train/train_model.hpp"
 #include "train_command.hpp"
 
 namespace innik::cli {
 
-// Trains on data with the options run_train built (o: Adam's settings,
-// budget, checkpoints) and writes a.out. dataset: the dataset settings for
-// the model's recipe.
-void run_train_conditional(const TrainArgs& a, std::shared_ptr<const Robot> robot,
-                           const JointPrior& prior, TrainOptions o, const DataSplits& data,
-                           const nlohmann::json& dataset);
+// Trains the conditional INN as m says (validated by run_train) and writes
+// a.out.
+void run_train_conditional(const TrainArgs& a, const std::shared_ptr<const Robot>& robot,
+                           TrainModelOptions m);
+
+// Saves the trained model to a.out, removes the checkpoint it supersedes
+// (kept after a time budget) and prints the summary.
+void write_trained_model(const TrainArgs& a, const TrainedModel& trained,
+                         const std::string& checkpoint);
 
 }  // namespace innik::cli

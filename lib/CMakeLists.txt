@@ -65,15 +65,18 @@ add_library(innik
   src/train/bidirectional.cpp
   src/train/conditional_loss.cpp
   src/train/conditional_train.cpp
+  src/train/density_spec.cpp
   src/train/epoch_report_json.cpp
   src/train/expost.cpp
   src/train/losses.cpp
   src/train/nlopt_optimizer.cpp
   src/train/optim.cpp
+  src/train/recipe.cpp
   src/train/reconstruction.cpp
   src/train/checkpoint.cpp
   src/train/train.cpp
   src/train/train_objective.cpp
+  src/train/train_model.cpp
   src/train/train_options.cpp
   src/train/train_summary.cpp
 )

@@ -181,4 +181,22 @@ void JointPrior::sample(Rng& rng, double* theta) const {
   }
 }
 
+JointPrior prior_for(const std::string& kind, const Robot& robot) {
+  const bool planar = dynamic_cast<const PlanarChain*>(&robot) != nullptr;
+  const std::string chosen = kind.empty() ? (planar ? "gaussian" : "uniform") : kind;
+  if (chosen == "uniform") {
+    if (planar) throw std::invalid_argument("prior uniform: needs a URDF chain, not a planar arm");
+    return JointPrior::uniform(robot.lower_limits(), robot.upper_limits());
+  }
+  if (chosen != "gaussian") {
+    throw std::invalid_argument("prior: unknown '" + chosen + "' (expected uniform or gaussian)");
+  }
+  const int n = robot.dof();
+  if (planar) return JointPrior::paper(n);
+  return JointPrior(Eigen::VectorXd::Zero(n), Eigen::VectorXd::Constant(n, 0.5),
+                    robot.lower_limits(), robot.upper_limits());
+}
+
+JointPrior default_prior(const Robot& robot) { return prior_for("", robot); }
+
 }  // namespace innik

@@ -9,6 +9,7 @@
 // parameter bounds in refinement.
 #pragma once
 
+#include <string>
 #include <utility>
 
 #include <Eigen/Core>
@@ -52,7 +53,6 @@ class JointPrior {
   // std::invalid_argument naming lower/upper when sizes differ, a value is
   // NaN, or lower >= upper.
   static JointPrior uniform(Eigen::VectorXd lower, Eigen::VectorXd upper);
-  // The default prior of a spatial chain: uniform within its limits.
   PriorKind kind() const { return kind_; }
 
   int dof() const { return static_cast<int>(mean_.size()); }
@@ -79,5 +79,15 @@ class JointPrior {
   // kUniform: the sampled interval per joint (finite).
   Eigen::VectorXd sample_lower_, sample_upper_;
 };
+
+// The prior a robot's training data is drawn from, by name: "uniform"
+// (within the limits; URDF chains only), "gaussian" (the paper's N(0, 0.5²),
+// truncated to a chain's limits) or "" for the robot's default: the paper's
+// Gaussian for a planar arm, uniform within the limits for any other chain
+// (IKFlow's and TRAC-IK's convention). Throws std::invalid_argument naming
+// "prior" for another name or "uniform" on a planar arm.
+JointPrior prior_for(const std::string& kind, const Robot& robot);
+// prior_for("", robot).
+JointPrior default_prior(const Robot& robot);
 
 }  // namespace innik
