@@ -53,9 +53,10 @@ std::string as_option(const std::string& message) {
   static const std::pair<const char*, const char*> kFlags[] = {
       {"recipe:", "--method:"},      {"optimizer:", "--optimizer:"},
       {"density:", "--density:"},    {"width:", "--width:"},
-      {"prior", "--prior"},          {"fresh_data:", "--fresh-data:"},
       {"softflow:", "--softflow:"},  {"resample_cap:", "--resample-cap:"},
-      {"samples:", "--samples:"}};
+      {"samples:", "--samples:"},
+      {"fresh_data: cannot be combined with resample",
+       "--fresh-data: cannot be combined with --resample"}};
   for (const auto& [field, flag] : kFlags) {
     const std::string f = field;
     if (message.rfind(f, 0) == 0) return flag + message.substr(f.size());
@@ -182,6 +183,7 @@ void write_trained_model(const TrainArgs& a, const TrainedModel& trained,
 void run_train(const TrainArgs& a) {
   if (a.out.empty()) throw std::invalid_argument("--out: a model file name is required");
   const std::shared_ptr<const Robot> robot = load_robot_or_paper_arm(a.robot, a.dof);
+  robot_prior(a.prior, *robot);  // refused naming --prior; train_model draws from it
   TrainModelOptions m = with_option_names([&] { return model_options(a); });
   check_train_paths(a, m.train.checkpoint_path);
   check_memory("--samples " + std::to_string(a.samples),

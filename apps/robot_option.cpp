@@ -58,6 +58,9 @@ std::shared_ptr<const SpatialChain> spatial_chain_of(const IkModel& model) {
 }
 
 JointPrior robot_prior(const std::string& kind, const Robot& robot) {
+  if (kind == "uniform" && dynamic_cast<const PlanarChain*>(&robot)) {
+    throw std::invalid_argument("--prior uniform: needs --robot (a URDF chain)");
+  }
   try {
     return prior_for(kind, robot);
   } catch (const std::invalid_argument& e) {
