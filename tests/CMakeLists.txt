@@ -55,6 +55,7 @@ innik_add_test(train/train_resume)
 innik_add_test(train/train_threads)
 innik_add_test(train/conditional_train)
 innik_add_test(train/expost)
+innik_add_test(train/train_model)
 innik_add_test(solve/refine)
 innik_add_test(solve/refine_checks)
 innik_add_test(solve/bounded_lm)
@@ -119,6 +120,10 @@ if(TARGET innik_cli)
   innik_add_test(cli/model_robot_cli)
   add_dependencies(innik_model_robot_cli_test innik_cli)
   target_compile_definitions(innik_model_robot_cli_test PRIVATE
+    INNIK_CLI_PATH="$<TARGET_FILE:innik_cli>")
+  # train_model against the file innik train writes.
+  add_dependencies(innik_train_model_test innik_cli)
+  target_compile_definitions(innik_train_model_test PRIVATE
     INNIK_CLI_PATH="$<TARGET_FILE:innik_cli>")
   innik_add_test(cli/cli_bad_input)
   add_dependencies(innik_cli_bad_input_test innik_cli)

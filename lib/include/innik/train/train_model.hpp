@@ -32,7 +32,9 @@ struct TrainModelOptions {
   // The training loop: optimiser, epochs, batch, schedule, threads, budget,
   // checkpoint_path / resume_from, stop. Its method and loss weights are
   // the recipe's: start from recipe_train_options(recipe) and change what
-  // you need. on_epoch is not used (train_model's progress is).
+  // you need. on_epoch is not used (train_model's progress is). A run
+  // with a checkpoint_path leaves its checkpoint: remove it once the model
+  // is saved (innik train does).
   TrainOptions train = recipe_train_options("expost");
   std::string prior;  // "", "uniform" or "gaussian" (prior_for)
   // The dataset: samples in all splits, validation and test min(10^4,
