@@ -1,7 +1,7 @@
 // Trains a small ex-post model from code with the recipe `innik train
 // --method expost` runs (the dataset, the INN, its ex-post Gaussian, the
 // provenance), saves it and solves with it.
-//   innik_train_example [OUT]   (default example.innik; about a minute)
+//   innik_train_example [OUT]   (default example.innik; a few seconds)
 #include <iostream>
 #include <memory>
 #include <string>
