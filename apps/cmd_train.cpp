@@ -51,9 +51,12 @@ void check_train_paths(const TrainArgs& a, const std::string& checkpoint) {
 // The library's field names in its refusals, as innik train's options.
 std::string as_option(const std::string& message) {
   static const std::pair<const char*, const char*> kFlags[] = {
-      {"recipe:", "--method:"},      {"optimizer:", "--optimizer:"},
-      {"density:", "--density:"},    {"width:", "--width:"},
-      {"softflow:", "--softflow:"},  {"resample_cap:", "--resample-cap:"},
+      {"recipe:", "--method:"},
+      {"optimizer:", "--optimizer:"},
+      {"density:", "--density:"},
+      {"width:", "--width:"},
+      {"softflow:", "--softflow:"},
+      {"resample_cap:", "--resample-cap:"},
       {"samples:", "--samples:"},
       {"fresh_data: cannot be combined with resample",
        "--fresh-data: cannot be combined with --resample"}};
@@ -198,8 +201,8 @@ void run_train(const TrainArgs& a) {
                    "training %s on %s with %s: width %d, %lld parameters, %lld training samples, "
                    "%d epochs (NLopt: one per round)\n",
                    a.method.c_str(), robot->id().c_str(), a.optimizer.c_str(), p.width,
-                   static_cast<long long>(p.parameters),
-                   static_cast<long long>(p.training_samples), p.epochs);
+                   static_cast<long long>(p.parameters), static_cast<long long>(p.training_samples),
+                   p.epochs);
     }
     install_interrupt_handlers();
   };

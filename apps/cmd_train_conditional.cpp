@@ -10,15 +10,16 @@ void run_train_conditional(const TrainArgs& a, const std::shared_ptr<const Robot
                            TrainModelOptions m) {
   m.on_start = [&](const TrainPlan& p) {
     if (!a.quiet) {
-      std::fprintf(stderr,
-                   "training conditional on %s: width %d, %lld parameters, %lld training samples%s, "
-                   "%d epochs\n",
-                   robot->id().c_str(), p.width, static_cast<long long>(p.parameters),
-                   static_cast<long long>(p.training_samples),
-                   m.resample     ? " (resampled by 1/density)"
-                   : m.fresh_data ? " (fresh from the prior every epoch)"
-                                  : "",
-                   m.train.epochs);
+      std::fprintf(
+          stderr,
+          "training conditional on %s: width %d, %lld parameters, %lld training samples%s, "
+          "%d epochs\n",
+          robot->id().c_str(), p.width, static_cast<long long>(p.parameters),
+          static_cast<long long>(p.training_samples),
+          m.resample     ? " (resampled by 1/density)"
+          : m.fresh_data ? " (fresh from the prior every epoch)"
+                         : "",
+          m.train.epochs);
     }
     install_interrupt_handlers();
   };

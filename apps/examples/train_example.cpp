@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
         return true;  // false stops training
       });
   std::cout << trained.summary.brief_report() << "\n";
-  if (!trained.model) return 1;           // stopped or diverged: no weights to keep
+  if (!trained.model) return 1;            // stopped or diverged: no weights to keep
   innik::save_model(out, *trained.model);  // atomically
 
   auto shared = std::make_shared<const innik::IkModel>(innik::load_model(out));

@@ -169,7 +169,8 @@ TEST(TrainModel, SameFileAsTheCli) {
     std::remove(checkpoint.c_str());
     const std::string command = std::string(INNIK_CLI_PATH) + " train --method " + recipe +
                                 " --dof 4 --hidden 32 --blocks 3 --samples 10000 --epochs 8"
-                                " --batch 100 --seed 7 --quiet --out " + cli;
+                                " --batch 100 --seed 7 --quiet --out " +
+                                cli;
     ASSERT_EQ(std::system(command.c_str()), 0) << command;
     TrainModelOptions o = tiny(recipe, 8);
     o.train.checkpoint_path = checkpoint;

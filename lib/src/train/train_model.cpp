@@ -100,8 +100,7 @@ TrainedModel train_expost(std::shared_ptr<const Robot> robot, const JointPrior& 
   Inn<float> inn(expost_config(*robot, options));
   // The network trains on the robot as it sees it: θ padded, the pose as
   // its features; where neither changes anything, on the robot itself.
-  const bool padded =
-      plan.width != robot->dof() || robot->pose_feature_dim() != robot->pose_dim();
+  const bool padded = plan.width != robot->dof() || robot->pose_feature_dim() != robot->pose_dim();
   const PaddedFeatureView view(robot, plan.width);
   const Robot& seen = padded ? static_cast<const Robot&>(view) : *robot;
   const DataSplits seen_data = padded ? feature_splits(view, data) : DataSplits{};
