@@ -14,6 +14,8 @@ option(INNIK_BUILD_TESTS "Build the GoogleTest suite" ${INNIK_TOP_LEVEL})
 option(INNIK_BUILD_APPS "Build the innik command-line tool" ${INNIK_TOP_LEVEL})
 option(INNIK_BUILD_BENCHMARKS "Build the Google Benchmark programs" ${INNIK_TOP_LEVEL})
 option(INNIK_INSTALL "Install rules and the CMake package (cmake --install)" ${INNIK_TOP_LEVEL})
+# The Python package innik (python/, pybind11): built when pybind11 is found.
+option(INNIK_PYTHON "Build the Python module when pybind11 is found" ${INNIK_TOP_LEVEL})
 # libFuzzer binaries for the file loaders (clang; scripts/sanitize fuzz).
 option(INNIK_FUZZ "Build the libFuzzer targets under tests/fuzz" OFF)
 option(INNIK_NATIVE "Compile for this CPU (-march=native: AVX-512 or AVX2 GEMMs)" ON)
@@ -70,6 +72,9 @@ if(INNIK_BUILD_BENCHMARKS)
   else()
     message(STATUS "Google Benchmark not found: benchmarks skipped")
   endif()
+endif()
+if(INNIK_PYTHON)
+  add_subdirectory(python)                             # skipped there without pybind11
 endif()
 if(INNIK_INSTALL)
   include(cmake/install.cmake)
