@@ -14,9 +14,14 @@ ROOT = pathlib.Path(__file__).resolve().parent
 
 class CMakeBuild(build_ext):
     def build_extension(self, ext):
-        build = pathlib.Path(self.build_temp).resolve() / "cmake"
+        # One level below the root as build/ is, so that ccache (with
+        # CCACHE_BASEDIR) serves the library's objects from a build/ build.
+        build = ROOT / "build-pip"
+        # Ninja where installed: the compile commands of a Ninja build/, so
+        # that ccache serves them.
+        generator = ["-G", "Ninja"] if shutil.which("ninja") else []
         subprocess.check_call([
-            "cmake", "-S", str(ROOT), "-B", str(build), "-DCMAKE_BUILD_TYPE=Release",
+            "cmake", "-S", str(ROOT), "-B", str(build), *generator, "-DCMAKE_BUILD_TYPE=Release",
             f"-DPython3_EXECUTABLE={sys.executable}", "-DINNIK_BUILD_TESTS=OFF",
             "-DINNIK_BUILD_APPS=OFF", "-DINNIK_BUILD_BENCHMARKS=OFF", "-DINNIK_INSTALL=OFF"])
         subprocess.check_call(["cmake", "--build", str(build), "--target", "_innik",
@@ -30,4 +35,4 @@ class CMakeBuild(build_ext):
 setup(ext_modules=[Extension("innik._innik", sources=[])],
       cmdclass={"build_ext": CMakeBuild},
       # Beside CMake's own build/ tree, not inside it.
-      options={"build": {"build_base": "build-pip"}})
+      options={"build": {"build_base": "build-pip/setuptools"}})
