@@ -17,6 +17,8 @@ def solver(panda):
 @pytest.mark.parametrize("pose, starts", [
     ([0.4, np.nan, 0.5, 0, 1, 0, 0], "pose"),
     ([0.4, 0.2, np.inf, 0, 1, 0, 0], "pose"),
+    ([1e999, 0.2, 0.5, 0, 1, 0, 0], "pose"),   # overflows to inf
+    ([], "pose"),
     ([0.4, 0.2, 0.5], "pose"),                  # too few values
     (POSE + [0.0], "pose"),                      # too many
     ([0.4, 0.2, 0.5, 0, 3, 0, 0], "pose"),     # a quaternion far from unit norm
@@ -94,20 +96,65 @@ def test_a_directory_as_model_raises_os_error(tmp_path):
         innik.load_model(str(tmp_path))
 
 
-def test_a_truncated_model_raises_os_error(tmp_path):
-    bad = tmp_path / "cut.innik"
-    bad.write_bytes(open(PANDA_MODEL, "rb").read()[:100])
-    with pytest.raises(OSError, match="cut.innik"):
+def flipped(data):
+    data = bytearray(data)
+    data[1] ^= 0x08  # header length + 2048: the JSON header ends elsewhere
+    return bytes(data)
+
+
+@pytest.mark.parametrize("name, damage, says", [
+    ("truncated.innik", lambda d: d[:100], "truncated.innik"),
+    ("empty.innik", lambda d: b"", "empty.innik"),
+    ("garbage.innik", lambda d: b"\xff" * 64, "header length"),
+    ("header.innik", lambda d: d[:8] + b"[" + d[9:], "header.innik"),  # not a JSON object
+    ("flipped.innik", flipped, "flipped.innik"),
+])
+def test_broken_model_files_raise_os_error(tmp_path, name, damage, says):
+    bad = tmp_path / name
+    bad.write_bytes(damage(open(PANDA_MODEL, "rb").read()))
+    with pytest.raises(OSError, match=says) as e:
         innik.load_model(str(bad))
+    assert "\n" not in str(e.value)
 
 
-def test_bad_urdfs_raise_value_error(tmp_path):
+CHAIN = """<robot name="r"><link name="a"/><link name="b"/><link name="c"/>
+  <joint name="j1" type="revolute"><parent link="a"/><child link="b"/>
+    <axis xyz="AXIS"/><limit lower="LOWER" upper="1" effort="0" velocity="0"/></joint>
+  <joint name="j2" type="JTYPE"><parent link="b"/><child link="c"/>
+    <limit lower="-1" upper="1" effort="0" velocity="0"/></joint></robot>"""
+
+
+@pytest.mark.parametrize("axis, lower, joint, says", [
+    ("0 0 0", "-1", "revolute", "joint 'j1': <axis> is zero"),
+    ("0 0 1", "2", "revolute", "joint 'j1': <limit> lower 2 is above upper 1"),
+    ("0 0 1", "-1", "floating", "joint 'j2': floating"),
+    ("0 0 1", "nan", "revolute", "j1"),
+])
+def test_bad_urdfs_raise_value_error_naming_the_element(tmp_path, axis, lower, joint, says):
     bad = tmp_path / "bad.urdf"
-    bad.write_text("<robot name='x'><link name='a'/>")
-    with pytest.raises(ValueError, match="bad.urdf"):
+    bad.write_text(CHAIN.replace("AXIS", axis).replace("LOWER", lower).replace("JTYPE", joint))
+    with pytest.raises(ValueError, match=f"^{bad}: .*{says}"):
         innik.load_urdf(str(bad))
-    with pytest.raises(ValueError, match="no_such_link"):
-        innik.load_urdf(PANDA_URDF, tip="no_such_link")
+
+
+def test_bad_urdf_files_and_links_raise_value_error(tmp_path):
+    broken = tmp_path / "broken.urdf"
+    broken.write_text("<robot name='x'><link name='a'>")
+    with pytest.raises(ValueError, match="broken.urdf: not a valid URDF"):
+        innik.load_urdf(str(broken))
+    with pytest.raises(ValueError, match=str(tmp_path)):
+        innik.load_urdf(str(tmp_path))  # a directory
+    with pytest.raises(ValueError, match=r"link 'nowhere' \(tip\)"):
+        innik.load_urdf(PANDA_URDF, tip="nowhere")
+    with pytest.raises(ValueError, match="no movable joint"):
+        innik.load_urdf(PANDA_URDF, base="panda_link8")
+
+
+def test_arguments_of_the_wrong_type_raise_type_error(solver):
+    with pytest.raises(TypeError):
+        solver.solve(POSE, "ten")
+    with pytest.raises(TypeError):
+        solver.solve(POSE, 10**20)  # beyond a C int
 
 
 def test_bad_planar_arms_raise():
