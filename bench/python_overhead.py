@@ -8,6 +8,7 @@ The C++ figure is solve_batch on one thread: the same solve() per pose
 looped in C++ with no Python between the calls.
 """
 import argparse
+import os
 import pathlib
 import time
 
@@ -23,6 +24,7 @@ def main():
     parser.add_argument("--poses", type=int, default=10000)
     parser.add_argument("-k", type=int, default=10)
     parser.add_argument("--max-starts", type=int, default=100)
+    parser.add_argument("--chunk", type=int, default=250)
     args = parser.parse_args()
 
     robot = innik.load_urdf(str(ROOT / "robots" / "panda.urdf"))
@@ -30,19 +32,28 @@ def main():
     poses = robot.fk(rng.uniform(robot.lower, robot.upper, size=(args.poses, robot.dof)))
     solver = innik.Solver(robot, time_cap=0, max_starts=args.max_starts)
 
-    t0 = time.perf_counter()
-    python = [solver.solve(p, args.k) for p in poses]
-    t_python = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    cpp = solver.solve_batch(poses, args.k, threads=1)
-    t_cpp = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    solver.solve_batch(poses, args.k, threads=2)
-    t_two = time.perf_counter() - t0
+    def timed(run):
+        t0 = time.perf_counter()
+        result = run()
+        return time.perf_counter() - t0, result
+
+    # Interleaved in chunks of poses, so that a shared machine's load, which
+    # comes and goes, falls on the three ways alike.
+    t_python = t_cpp = t_two = 0.0
+    python, cpp = [], []
+    for begin in range(0, args.poses, args.chunk):
+        chunk = poses[begin:begin + args.chunk]
+        t, out = timed(lambda: [solver.solve(p, args.k) for p in chunk])
+        t_python, python = t_python + t, python + out
+        t, out = timed(lambda: solver.solve_batch(chunk, args.k, threads=1))
+        t_cpp, cpp = t_cpp + t, cpp + out
+        t_two += timed(lambda: solver.solve_batch(chunk, args.k, threads=2))[0]
 
     same = all(np.array_equal(a.joints, b.joints) for a, b in zip(python, cpp))
     n = args.poses
-    print(f"Panda, {n} poses, k = {args.k}, max_starts = {args.max_starts}, time_cap = 0")
+    print(f"Panda, {n} poses, k = {args.k}, max_starts = {args.max_starts}, time_cap = 0, "
+          f"interleaved in chunks of {args.chunk}; load {os.getloadavg()[0]:.1f} "
+          f"on {os.cpu_count()} cores")
     print(f"  Python loop of solver.solve:    {1e3 * t_python / n:.4f} ms per solve")
     print(f"  C++ loop (solve_batch, 1 thread): {1e3 * t_cpp / n:.4f} ms per solve")
     print(f"  Python overhead: {100 * (t_python / t_cpp - 1):+.1f} % "

@@ -1,6 +1,8 @@
 // innik.Solver, the front door (solve/robot_solver.hpp), on numpy arrays:
 // every SolverOptions field is a keyword; solves run without the GIL.
+#include <cmath>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -48,6 +50,17 @@ std::function<bool(const Eigen::VectorXd&)> accept_predicate(py::object accept) 
     py::gil_scoped_acquire gil;
     return py::bool_((*fn)(joints)).cast<bool>();
   };
+}
+
+// A non-finite result is an error, never a solution (as the CLI treats
+// one); the library's local methods do not produce them on finite input.
+Solutions finite_solutions(Solutions s) {
+  for (const Solution& x : s.solutions) {
+    if (!x.joints.allFinite() || !std::isfinite(x.error)) {
+      throw std::runtime_error("solve: non-finite joints for this pose; no solution");
+    }
+  }
+  return s;
 }
 
 Solver make_solver(py::object robot_or_model, double time_cap, int max_starts,
@@ -144,7 +157,7 @@ void bind_solver(py::module_& m) {
           [](const Solver& s, py::handle pose, int k) {
             const Eigen::VectorXd target = to_pose(pose, s.robot());
             py::gil_scoped_release release;
-            return s.solve(target, k);
+            return finite_solutions(s.solve(target, k));
           },
           py::arg("pose"), py::arg("k") = 1,
           "Up to k distinct solutions for pose (a vector or a 4x4 transform).")
@@ -154,7 +167,7 @@ void bind_solver(py::module_& m) {
             const Eigen::VectorXd target = to_pose(pose, s.robot());
             const Eigen::VectorXd q_current = to_vector(q, "q_current");
             py::gil_scoped_release release;
-            return s.solve_near(target, q_current, k);
+            return finite_solutions(s.solve_near(target, q_current, k));
           },
           py::arg("pose"), py::arg("q"), py::arg("k") = 1,
           "Solutions nearest q first; the first start is q.")
@@ -163,7 +176,9 @@ void bind_solver(py::module_& m) {
           [](const Solver& s, py::handle poses, int k, int threads) {
             const RowMatrixXd targets = to_poses(poses, s.robot());
             py::gil_scoped_release release;
-            return s.solve_batch(targets, k, threads);
+            std::vector<Solutions> out = s.solve_batch(targets, k, threads);
+            for (Solutions& x : out) x = finite_solutions(std::move(x));
+            return out;
           },
           py::arg("poses"), py::arg("k") = 1, py::arg("threads") = 0,
           "solve() of every row of poses (N, pose_dim) or (N, 4, 4), over threads (0: all "

@@ -1,5 +1,5 @@
-"""solve_batch releases the GIL: Python runs while it solves, and two
-threads beat one."""
+"""solve_batch releases the GIL: Python runs while it solves, it solves on
+the threads asked for, and two threads beat one on two free cores."""
 import os
 import threading
 import time
@@ -29,6 +29,22 @@ def test_python_runs_while_solve_batch_solves(panda):
         time.sleep(0.001)
     worker.join()
     assert ticks >= 5
+
+
+def test_solve_batch_solves_on_the_threads_asked_for(panda):
+    callers = set()
+
+    def record(q):
+        callers.add(threading.get_ident())
+        return True
+
+    solver = innik.Solver(panda, time_cap=0, max_starts=40, accept=record)
+    poses = panda_poses(panda, 200)
+    solver.solve_batch(poses, 1, threads=1)
+    assert callers == {threading.get_ident()}  # worker 0 is the calling thread
+    callers.clear()
+    solver.solve_batch(poses, 1, threads=2)
+    assert len(callers) == 2
 
 
 def test_two_threads_are_faster_than_one(panda):
