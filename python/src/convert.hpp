@@ -4,9 +4,9 @@
 
 #include <string>
 
-#include <Eigen/Core>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+#include <Eigen/Core>
 
 #include "innik/core/matrix.hpp"
 #include "innik/robot/kinematics.hpp"

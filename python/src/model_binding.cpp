@@ -44,14 +44,15 @@ void bind_model(py::module_& m) {
   py::class_<IkModel, std::shared_ptr<IkModel>>(m, "Model",
                                                 "A trained model: its robot and seeder.")
       .def_property_readonly(
-          "robot", [](const IkModel& x) { return std::const_pointer_cast<Robot>(x.shared_robot()); },
+          "robot",
+          [](const IkModel& x) { return std::const_pointer_cast<Robot>(x.shared_robot()); },
           "The robot the model was trained for.")
       .def_property_readonly("method", &IkModel::method, "The training recipe.")
       .def_property_readonly("dof", &IkModel::dof)
       .def_property_readonly("pose_dim", &IkModel::pose_dim)
       .def_property_readonly("latent_dim", &IkModel::latent_dim)
-      .def("seeds", &model_seeds, py::arg("pose"), py::arg("k"), py::kw_only(),
-           py::arg("seed") = 0, py::arg("temperature") = 1.0,
+      .def("seeds", &model_seeds, py::arg("pose"), py::arg("k"), py::kw_only(), py::arg("seed") = 0,
+           py::arg("temperature") = 1.0,
            "The network's k seeds for pose, unrefined, as (k, dof) (innik solve --model "
            "--no-refine).")
       .def("__repr__", [](const IkModel& x) {

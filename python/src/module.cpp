@@ -16,7 +16,7 @@ PYBIND11_MODULE(_innik, m) {
     } catch (const innik::FileError& e) {
       std::error_code ec;
       const std::filesystem::path path(e.path());
-      PyObject* type = !std::filesystem::exists(path, ec)      ? PyExc_FileNotFoundError
+      PyObject* type = !std::filesystem::exists(path, ec)        ? PyExc_FileNotFoundError
                        : std::filesystem::is_directory(path, ec) ? PyExc_IsADirectoryError
                                                                  : PyExc_OSError;
       PyErr_SetString(type, e.what());

@@ -18,7 +18,8 @@ namespace py = pybind11;
 namespace innik::python {
 namespace {
 
-std::shared_ptr<Robot> load_urdf_robot(const std::string& path, const std::optional<std::string>& base,
+std::shared_ptr<Robot> load_urdf_robot(const std::string& path,
+                                       const std::optional<std::string>& base,
                                        const std::optional<std::string>& tip, bool position_only) {
   UrdfOptions o;
   o.base = base.value_or("");
@@ -95,7 +96,9 @@ void bind_robot(py::module_& m) {
         "chain) of a URDF file; position_only: targets are x,y,z.");
   m.def(
       "planar_arm",
-      [](int dof) -> std::shared_ptr<Robot> { return std::make_shared<PlanarChain>(paper_arm(dof)); },
+      [](int dof) -> std::shared_ptr<Robot> {
+        return std::make_shared<PlanarChain>(paper_arm(dof));
+      },
       py::arg("dof"), "The paper's planar arm: dof links of 0.5, the last 1.0.");
 }
 

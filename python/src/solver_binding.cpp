@@ -101,29 +101,42 @@ void bind_solutions(py::module_& m) {
 
   py::class_<Solutions>(m, "Solutions", "The solutions of one solve, as numpy arrays.")
       .def_property_readonly(
-          "joints", [](const Solutions& s) { return per_solution_rows(s, [](auto& x) { return x.joints; }); },
+          "joints",
+          [](const Solutions& s) { return per_solution_rows(s, [](auto& x) { return x.joints; }); },
           "(k, dof) joint vectors, in the order found (solve_near: nearest first).")
       .def_property_readonly(
-          "seeds", [](const Solutions& s) { return per_solution_rows(s, [](auto& x) { return x.seed; }); },
+          "seeds",
+          [](const Solutions& s) { return per_solution_rows(s, [](auto& x) { return x.seed; }); },
           "(k, dof): where each local run started.")
       .def_property_readonly(
-          "errors", [](const Solutions& s) { return per_solution<double>(s, [](auto& x) { return x.error; }); },
+          "errors",
+          [](const Solutions& s) {
+            return per_solution<double>(s, [](auto& x) { return x.error; });
+          },
           "Pose error of each solution.")
       .def_property_readonly(
           "seed_errors",
-          [](const Solutions& s) { return per_solution<double>(s, [](auto& x) { return x.seed_error; }); },
+          [](const Solutions& s) {
+            return per_solution<double>(s, [](auto& x) { return x.seed_error; });
+          },
           "Pose error of each seed.")
       .def_property_readonly(
           "position_errors",
-          [](const Solutions& s) { return per_solution<double>(s, [](auto& x) { return x.position_error; }); },
+          [](const Solutions& s) {
+            return per_solution<double>(s, [](auto& x) { return x.position_error; });
+          },
           "Position part of each error (length unit).")
       .def_property_readonly(
           "rotation_errors",
-          [](const Solutions& s) { return per_solution<double>(s, [](auto& x) { return x.rotation_error; }); },
+          [](const Solutions& s) {
+            return per_solution<double>(s, [](auto& x) { return x.rotation_error; });
+          },
           "Rotation part of each error (rad; 0 without orientation).")
       .def_property_readonly(
           "converged",
-          [](const Solutions& s) { return per_solution<bool>(s, [](auto& x) { return x.converged; }); },
+          [](const Solutions& s) {
+            return per_solution<bool>(s, [](auto& x) { return x.converged; });
+          },
           "Within tolerance and joint limits.")
       .def_readonly("pose", &Solutions::pose, "The target.")
       .def_readonly("seconds", &Solutions::seconds, "Wall time of the solve.")
