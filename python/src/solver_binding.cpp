@@ -52,6 +52,11 @@ std::function<bool(const Eigen::VectorXd&)> accept_predicate(py::object accept) 
   };
 }
 
+struct Summary {
+  SolveSummary solve;
+  double seconds;
+};
+
 // A non-finite result is an error, never a solution (as the CLI treats
 // one); the library's local methods do not produce them on finite input.
 Solutions finite_solutions(Solutions s) {
@@ -91,13 +96,22 @@ Solver make_solver(py::object robot_or_model, double time_cap, int max_starts,
 }
 
 void bind_solutions(py::module_& m) {
-  py::class_<SolveSummary>(m, "Summary", "How a solve went.")
+  // Python's summary also holds the solve's wall time (Solutions::seconds).
+  py::class_<Summary>(m, "Summary", "How a solve went.")
       .def_property_readonly(
           "termination",
-          [](const SolveSummary& s) { return solve_termination_name(s.termination); },
+          [](const Summary& s) { return solve_termination_name(s.solve.termination); },
           "Why it stopped: found-k, time-cap, start-budget or unreachable.")
-      .def_readonly("starts", &SolveSummary::starts, "Local runs made.")
-      .def_readonly("rejected", &SolveSummary::rejected, "Solutions accept refused.");
+      .def_property_readonly(
+          "starts", [](const Summary& s) { return s.solve.starts; }, "Local runs made.")
+      .def_property_readonly(
+          "rejected", [](const Summary& s) { return s.solve.rejected; },
+          "Solutions accept refused.")
+      .def_readonly("seconds", &Summary::seconds, "Wall time of the solve.")
+      .def("__repr__", [](const Summary& s) {
+        return std::string("<innik.Summary ") + solve_termination_name(s.solve.termination) +
+               ", " + std::to_string(s.solve.starts) + " starts>";
+      });
 
   py::class_<Solutions>(m, "Solutions", "The solutions of one solve, as numpy arrays.")
       .def_property_readonly(
@@ -140,7 +154,8 @@ void bind_solutions(py::module_& m) {
           "Within tolerance and joint limits.")
       .def_readonly("pose", &Solutions::pose, "The target.")
       .def_readonly("seconds", &Solutions::seconds, "Wall time of the solve.")
-      .def_readonly("summary", &Solutions::summary)
+      .def_property_readonly(
+          "summary", [](const Solutions& s) { return Summary{s.summary, s.seconds}; })
       .def("__len__", &Solutions::size)
       .def("__repr__", [](const Solutions& s) {
         return "<innik.Solutions " + std::to_string(s.num_converged()) + "/" +

@@ -33,7 +33,7 @@ def test_solve_gives_k_distinct_converged_solutions_that_reach_the_pose(panda):
     assert (s.joints >= panda.lower).all() and (s.joints <= panda.upper).all()
     gaps = [np.abs(a - b).max() for i, a in enumerate(s.joints) for b in s.joints[i + 1:]]
     assert min(gaps) > 1e-2  # distinct
-    assert s.summary.starts >= 5 and s.seconds > 0 and len(s) == 5
+    assert s.summary.starts >= 5 and s.summary.seconds == s.seconds > 0 and len(s) == 5
 
 
 def test_a_start_budget_makes_solves_repeat_exactly(panda):
