@@ -88,9 +88,21 @@ TEST(Solver, TransformTargetEqualsItsPoseVector) {
   o.max_starts = 40;
   const Solver budget(panda(), o);
   const Solutions a = budget.solve(pose, 3), b = budget.solve(T, 3);
-  ASSERT_EQ(a.size(), b.size());
-  for (int i = 0; i < a.size(); ++i) {
-    EXPECT_LE((a.solutions[i].joints - b.solutions[i].joints).cwiseAbs().maxCoeff(), 1e-9);
+  // The same target to rounding (the quaternion goes through a rotation
+  // matrix), so its own random starts may differ in the last bit's hash:
+  // each transform solution must solve the vector's target exactly.
+  ASSERT_EQ(b.pose.size(), 7);
+  const double sign = b.pose[3] * pose[3] < 0 ? -1 : 1;  // q and −q alike
+  EXPECT_LE((b.pose.head<3>() - pose.head<3>()).norm(), 1e-12);
+  EXPECT_LE((sign * b.pose.tail<4>() - pose.tail<4>()).norm(), 1e-12);
+  ASSERT_EQ(a.size(), 3);
+  ASSERT_EQ(b.size(), 3);
+  for (const Solution& x : b.solutions) {
+    EXPECT_TRUE(x.converged);
+    double p = -1, r = -1;
+    split_pose_error(*panda(), x.joints.data(), pose.data(), &p, &r);
+    EXPECT_LE(p, 1e-6);
+    EXPECT_LE(r, 1e-6);
   }
 }
 
