@@ -1,6 +1,7 @@
 #include "innik/robot/pose_target.hpp"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -22,8 +23,8 @@ PoseTarget pose_target(const Eigen::VectorXd& values, const std::string& arg) {
   for (Eigen::Index i = 0; i < 3; ++i) {
     if (!(std::abs(values[i]) <= kMaxTargetPosition)) {
       std::ostringstream msg;
-      msg << arg << "[" << i << "]: position " << values[i] << " is beyond +-"
-          << kMaxTargetPosition << " m";
+      msg << arg << "[" << i << "]: position " << values[i] << " is beyond +-" << kMaxTargetPosition
+          << " m";
       throw std::invalid_argument(msg.str());
     }
   }
@@ -40,7 +41,12 @@ PoseTarget pose_target(const Eigen::VectorXd& values, const std::string& arg) {
         << kQuaternionNormTolerance << " of 1";
     throw std::invalid_argument(msg.str());
   }
-  out.values.tail(4) /= (values[3] < 0 ? -norm : norm);
+  // A quaternion unit to rounding keeps its bits (only the sign may flip):
+  // dividing by a norm one ulp off 1 would move them, and with them the
+  // target's random streams (pose_hash), differently on each compiler.
+  const double scale =
+      std::abs(norm - 1.0) <= 4 * std::numeric_limits<double>::epsilon() ? 1.0 : norm;
+  out.values.tail(4) /= (values[3] < 0 ? -scale : scale);
   return out;
 }
 
