@@ -9,9 +9,8 @@
 #include "innik/core/random.hpp"
 #include "innik/core/random_streams.hpp"
 #include "innik/robot/ik_error.hpp"
-#include "innik/robot/pose_target.hpp"
 #include "innik/robot/prior.hpp"
-#include "innik/robot/spatial_chain.hpp"
+#include "solve/checks.hpp"
 
 namespace innik {
 namespace {
@@ -27,21 +26,6 @@ bool is_distinct(const std::vector<Solution>& found, const Eigen::VectorXd& thet
 
 double seconds_between(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
-}
-
-// A full-pose target's quaternion is checked and normalised where every
-// other target is (pose_target.hpp); other tasks need finite values.
-Eigen::VectorXd checked_target(const Robot& robot, const Eigen::VectorXd& target) {
-  if (target.size() != robot.pose_dim()) {
-    std::ostringstream msg;
-    msg << "target: expected " << robot.pose_dim() << " values, got " << target.size();
-    throw std::invalid_argument(msg.str());
-  }
-  if (!target.allFinite()) throw std::invalid_argument("target: values must be finite");
-  if (dynamic_cast<const SpatialChain*>(&robot) && robot.pose_dim() == 7) {
-    return pose_target(target, "target").values;
-  }
-  return target;
 }
 
 }  // namespace
@@ -95,7 +79,7 @@ Solutions solve_with_restarts(const LocalIk& local, const Eigen::VectorXd& targe
   std::string why;
   if (!options.is_valid(&why)) throw std::invalid_argument(why);
   const Robot& robot = local.robot();
-  const Eigen::VectorXd target = checked_target(robot, target_in);
+  const Eigen::VectorXd target = detail::checked_target(robot, target_in, "target");
   const int n = robot.dof();
   const Eigen::VectorXd lo = robot.lower_limits(), hi = robot.upper_limits();
   for (std::size_t i = 0; i < options.first_starts.size(); ++i) {

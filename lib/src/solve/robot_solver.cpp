@@ -7,7 +7,6 @@
 
 #include "innik/core/parallel.hpp"
 #include "innik/robot/pose_target.hpp"
-#include "innik/robot/spatial_chain.hpp"
 #include "innik/solve/lookup_ik.hpp"
 #include "innik/solve/model_free.hpp"
 #include "innik/solve/model_seeded_ik.hpp"
@@ -69,18 +68,6 @@ std::shared_ptr<const LocalIk> make_local(const std::shared_ptr<const Robot>& ro
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("local_method: ") + e.what());
   }
-}
-
-// The target checked and normalised as every target is (pose_target.hpp for
-// spatial chains: a quaternion far from unit norm is refused).
-Eigen::VectorXd checked_pose(const Robot& robot, const Eigen::VectorXd& pose) {
-  if (dynamic_cast<const SpatialChain*>(&robot)) {
-    const Eigen::VectorXd values = pose_target(pose, "pose").values;
-    detail::check_pose(values, robot.pose_dim());  // a 3-value pose for a 7-value task
-    return values;
-  }
-  detail::check_pose(pose, robot.pose_dim());
-  return pose;
 }
 
 // Farther from the base than every link laid end to end: no start can
@@ -150,7 +137,7 @@ std::string Solver::name() const { return local_->name(); }
 
 Solutions Solver::run(const Eigen::VectorXd& pose, int k, const Eigen::VectorXd* near) const {
   detail::check_k(k, kMaxSolutions);
-  const Eigen::VectorXd target = checked_pose(*robot_, pose);
+  const Eigen::VectorXd target = detail::checked_target(*robot_, pose);
   RestartOptions ro;
   ro.k = k;
   ro.time_cap = options_.time_cap;
